@@ -1,0 +1,14 @@
+(define (problem bw-3-001)
+  (:domain blocksworld)
+  (:objects
+    a b c)
+  (:init
+    (clear a)
+    (clear b)
+    (on a c)
+    (ontable b)
+    (ontable c)
+    (handempty))
+  (:goal
+    (and
+      (on c b))))

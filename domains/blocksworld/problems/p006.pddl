@@ -1,0 +1,13 @@
+(define (problem bw-3-006)
+  (:domain blocksworld)
+  (:objects
+    a b c)
+  (:init
+    (clear b)
+    (on b c)
+    (on c a)
+    (ontable a)
+    (handempty))
+  (:goal
+    (and
+      (on a b))))

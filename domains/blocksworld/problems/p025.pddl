@@ -1,0 +1,13 @@
+(define (problem bw-3-025)
+  (:domain blocksworld)
+  (:objects
+    a b c)
+  (:init
+    (clear a)
+    (on a c)
+    (on c b)
+    (ontable b)
+    (handempty))
+  (:goal
+    (and
+      (on a b))))

@@ -1,0 +1,13 @@
+(define (problem bw-3-059)
+  (:domain blocksworld)
+  (:objects
+    a b c)
+  (:init
+    (clear c)
+    (on a b)
+    (on c a)
+    (ontable b)
+    (handempty))
+  (:goal
+    (and
+      (on a c))))

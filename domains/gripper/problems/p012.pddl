@@ -1,0 +1,22 @@
+(define (problem gripper-2-5-012)
+  (:domain gripper)
+  (:objects
+    room1 room2 - room
+    ball1 ball2 ball3 ball4 ball5 - ball
+    left right - gripper)
+  (:init
+    (at-robby room2)
+    (free left)
+    (free right)
+    (at ball1 room2)
+    (at ball2 room2)
+    (at ball3 room2)
+    (at ball4 room2)
+    (at ball5 room1))
+  (:goal
+    (and
+      (at ball1 room2)
+      (at ball2 room2)
+      (at ball3 room2)
+      (at ball4 room2)
+      (at ball5 room2))))

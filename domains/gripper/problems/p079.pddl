@@ -1,0 +1,18 @@
+(define (problem gripper-3-3-079)
+  (:domain gripper)
+  (:objects
+    room1 room2 room3 - room
+    ball1 ball2 ball3 - ball
+    left right - gripper)
+  (:init
+    (at-robby room1)
+    (free left)
+    (free right)
+    (at ball1 room1)
+    (at ball2 room2)
+    (at ball3 room2))
+  (:goal
+    (and
+      (at ball1 room1)
+      (at ball2 room2)
+      (at ball3 room3))))

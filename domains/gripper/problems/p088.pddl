@@ -1,0 +1,16 @@
+(define (problem gripper-3-2-088)
+  (:domain gripper)
+  (:objects
+    room1 room2 room3 - room
+    ball1 ball2 - ball
+    left right - gripper)
+  (:init
+    (at-robby room1)
+    (free left)
+    (free right)
+    (at ball1 room3)
+    (at ball2 room3))
+  (:goal
+    (and
+      (at ball1 room3)
+      (at ball2 room2))))

@@ -1,0 +1,21 @@
+(define (problem grippers-1-4-4-012)
+  (:domain grippers)
+  (:objects
+    robot1 - robot
+    lgripper1 rgripper1 - gripper
+    room1 room2 room3 room4 - room
+    ball1 ball2 ball3 ball4 - ball)
+  (:init
+    (at-robby robot1 room4)
+    (free robot1 lgripper1)
+    (free robot1 rgripper1)
+    (at ball1 room2)
+    (at ball2 room3)
+    (at ball3 room2)
+    (at ball4 room4))
+  (:goal
+    (and
+      (at ball1 room2)
+      (at ball2 room2)
+      (at ball3 room4)
+      (at ball4 room4))))

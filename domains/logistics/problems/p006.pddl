@@ -1,0 +1,20 @@
+(define (problem logistics-c2-l1-a1-p2-006)
+  (:domain logistics)
+  (:objects
+    c0 c1 - city
+    t0 t1 - truck
+    a0 - airplane
+    l0-0 l1-0 - airport
+    p0 p1 - package)
+  (:init
+    (in-city l0-0 c0)
+    (in-city l1-0 c1)
+    (at t0 l0-0)
+    (at t1 l1-0)
+    (at a0 l0-0)
+    (at p0 l1-0)
+    (at p1 l1-0))
+  (:goal
+    (and
+      (at p0 l0-0)
+      (at p1 l0-0))))

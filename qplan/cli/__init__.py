@@ -1,0 +1,1 @@
+"""The qplan command line: wiring in main.py, one module per command."""

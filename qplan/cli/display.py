@@ -1,0 +1,62 @@
+"""Human output: a live line per world-model query and a closing summary (rich)."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+
+from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult
+
+
+class LiveTrace:
+    """Prints each event as the oracle records it."""
+
+    def __init__(self, console: Console, budget: int | None):
+        self.console = console
+        self.budget = "∞" if budget is None else str(budget)
+
+    def __call__(self, event: Event) -> None:
+        if isinstance(event, QueryEvent):
+            r = event.response
+            if r.error:
+                tag = "[red]refused[/red]" + (" (charged)" if r.charged else "")
+                tail = f" [dim]{r.error}[/dim]"
+            else:
+                tag = "[cyan]memory[/cyan]" if r.cached else "[green]ok[/green]"
+                tail = f" → s{r.next_state_id}"
+            self.console.print(
+                f"  wmq {event.wmq_after:>3}/{self.budget}  s{event.query.state_id} "
+                f"[bold]{event.query.action}[/bold] {tag}{tail}", highlight=False)
+        elif isinstance(event, NoteEvent):
+            self.console.print(f"  [dim]{event.text}[/dim]", highlight=False)
+        elif isinstance(event, LLMCallEvent):
+            self.console.print(
+                f"  [magenta]llm[/magenta] {event.model} {event.purpose} "
+                f"({event.prompt_tokens}+{event.completion_tokens} tokens)", highlight=False)
+
+
+def summary_table(result: RunResult) -> Table:
+    table = Table(show_header=False, box=None, pad_edge=False)
+    table.add_column(style="bold")
+    table.add_column()
+    colour = "green" if result.success else "red"
+    optimal = "" if result.optimal_length is None else f" (optimal {result.optimal_length})"
+    rows = [
+        ("problem", f"{result.problem} [{result.domain}]"),
+        ("planner", result.planner + (f" with {result.model}" if result.model else "")),
+        ("status", f"[{colour}]{result.status}[/{colour}]" + ("" if result.success else "  (not a success)")),
+        ("wmq", f"{result.wmq} of budget {result.budget if result.budget is not None else '∞'} ({result.accounting})"),
+        ("plan", f"{result.plan_length} steps{optimal}"),
+    ]
+    if result.search_stats:
+        s = result.search_stats
+        rows.append(("search", f"expanded {s.expanded}, generated {s.generated}, evaluated {s.evaluated}"))
+    if result.llm_calls:
+        cost = "unknown" if result.cost_usd is None else f"${result.cost_usd:.4f}"
+        rows.append(("llm", f"{result.llm_calls} calls, {result.prompt_tokens}+{result.completion_tokens} tokens, {cost}"))
+    if result.error:
+        rows.append(("error", result.error))
+    rows.append(("time", f"{result.wall_s:.2f} s"))
+    for key, value in rows:
+        table.add_row(key, value)
+    return table

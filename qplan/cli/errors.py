@@ -1,0 +1,41 @@
+"""Turning errors into one line on stderr and an exit code. Only the CLI does this."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from collections.abc import Callable
+from typing import TypeVar
+
+import typer
+
+from qplan.core.errors import QplanError
+
+F = TypeVar("F", bound=Callable[..., object])
+
+
+def fail(message: str, code: int = 1) -> typer.Exit:
+    print(f"qplan: {message}", file=sys.stderr)
+    return typer.Exit(code)
+
+
+def clean_exit(fn: F) -> F:
+    """Known errors become ``qplan: <message>`` and their exit code; Ctrl-C exits 130."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except QplanError as exc:
+            raise fail(str(exc), exc.exit_code) from None
+        except KeyboardInterrupt:
+            raise fail("interrupted", 130) from None
+        except (typer.Exit, typer.Abort, SystemExit):
+            raise
+        except Exception as exc:  # a bug: still one line unless the user asks for more
+            if os.environ.get("QPLAN_DEBUG"):
+                raise
+            raise fail(f"internal error: {type(exc).__name__}: {exc} (set QPLAN_DEBUG=1 for the traceback)", 1) from None
+
+    return wrapper  # type: ignore[return-value]

@@ -1,0 +1,68 @@
+"""qplan solve: one planner on one problem."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from qplan.cli import options as opt
+from qplan.cli.errors import clean_exit, fail
+from qplan.core.errors import UsageError
+
+
+@clean_exit
+def solve(
+    problem: Annotated[Path, typer.Argument(help="PDDL problem file.")],
+    planner: opt.Planner = "classical",
+    domain: opt.DomainFile = None,
+    budget: opt.Budget = 20,
+    seed: opt.Seed = 0,
+    accounting: opt.Accounting = "unique",
+    max_steps: opt.MaxSteps = 20,
+    model: opt.Model = None,
+    trace: Annotated[Path | None, typer.Option("--trace", help="Write the full trace as JSON to this file.")] = None,
+    json_out: opt.Json = False,
+) -> None:
+    """Solve one problem and report success, WMQ and the plan."""
+    from rich.console import Console
+
+    from qplan.cli.display import LiveTrace, summary_table
+    from qplan.core.oracle import POLICIES
+    from qplan.domains.load import load_problem
+    from qplan.planners import registry
+    from qplan.planners.run import RunOptions, run_planner
+
+    if accounting not in POLICIES:
+        raise UsageError(f"unknown accounting policy {accounting!r}; choose from {', '.join(POLICIES)}")
+    registry.spec(planner)  # an unknown name fails before any file is read
+    loaded = load_problem(problem, domain)
+    console = Console()
+    live = None
+    if not json_out and console.is_terminal:
+        console.print(f"[bold]{loaded.key}[/bold] with [bold]{planner}[/bold]", highlight=False)
+        live = LiveTrace(console, budget)
+    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model)
+    result, run_trace = run_planner(loaded, planner, run_options, listener=live)
+
+    if trace is not None:
+        trace.parent.mkdir(parents=True, exist_ok=True)
+        trace.write_text(run_trace.model_dump_json(indent=1) + "\n")
+    if json_out:
+        sys.stdout.write(result.model_dump_json() + "\n")
+    elif console.is_terminal:
+        console.print(summary_table(result))
+        if result.plan:
+            console.print("\n".join(f"  {i}. {a}" for i, a in enumerate(result.plan, 1)), highlight=False)
+    else:
+        print(f"{result.status} success={str(result.success).lower()} wmq={result.wmq} "
+              f"budget={result.budget} plan_length={result.plan_length}")
+        for action in result.plan:
+            print(action)
+    if not result.success:
+        reason = result.error or result.status
+        if result.status == "budget_exhausted" and not result.error:
+            reason = f"budget exhausted: {result.wmq} queries against a budget of {result.budget}"
+        raise fail(f"not solved: {reason}", 1)

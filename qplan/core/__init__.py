@@ -1,0 +1,1 @@
+"""Records, errors, the world-model protocol and the budgeted oracle."""

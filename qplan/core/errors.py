@@ -1,0 +1,65 @@
+"""Typed errors. Library code raises these; only qplan.cli turns them into exit codes.
+
+Each error carries the exit code the CLI should use: 2 for bad input or usage
+(the user can fix the command), 1 for a run that failed.
+"""
+
+
+class QplanError(Exception):
+    """Base class of every error qplan raises on purpose."""
+
+    exit_code = 1
+
+
+class UsageError(QplanError):
+    """The command or its input is wrong; fixing the input fixes it."""
+
+    exit_code = 2
+
+
+class InputFileError(UsageError):
+    """A file the user named is missing or unreadable."""
+
+
+class PDDLError(UsageError):
+    """A PDDL domain or problem cannot be read, or uses what qplan does not support."""
+
+
+class UnknownPlannerError(UsageError):
+    """The planner name is not in the registry."""
+
+
+class UnknownDomainError(UsageError):
+    """The domain name has no generator or world model."""
+
+
+class ActionSyntaxError(UsageError):
+    """Text that should name an action cannot be read as one."""
+
+
+class PlanFileError(UsageError):
+    """A plan file cannot be read."""
+
+
+class MissingDependencyError(UsageError):
+    """An optional dependency or bundled binary is not installed."""
+
+
+class InvalidAction(QplanError):
+    """The world model refused an action in a state (precondition not met, unknown action)."""
+
+
+class BudgetExhausted(QplanError):
+    """A charged query would take the world-model query count past the budget."""
+
+    def __init__(self, budget: int):
+        super().__init__(f"world-model query budget of {budget} exhausted")
+        self.budget = budget
+
+
+class PlannerFailure(QplanError):
+    """A planner could not run to completion (its backend failed)."""
+
+
+class UnsolvableError(QplanError):
+    """The problem has no plan."""

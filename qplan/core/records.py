@@ -1,0 +1,135 @@
+"""Pydantic records: what a run asked, what the world answered, and what it cost.
+
+Everything a run measured lives here, so results can be written as JSON lines,
+read back and summarised without re-running anything.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "error"]
+STATUSES: tuple[str, ...] = ("solved", "budget_exhausted", "step_limit", "no_plan", "error")
+
+
+class Record(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Query(Record):
+    """One question to the world model: what happens if ``action`` is taken in state ``state_id``."""
+
+    state_id: int
+    action: str
+
+
+class Response(Record):
+    """The world model's answer to a query.
+
+    ``cached`` is true when the oracle answered from its memory of an earlier identical
+    query; ``charged`` says whether the query counted against the budget.
+    """
+
+    next_state_id: int | None = None
+    error: str | None = None
+    cached: bool = False
+    charged: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+class QueryEvent(Record):
+    kind: Literal["query"] = "query"
+    query: Query
+    response: Response
+    wmq_after: int
+
+
+class LLMCallEvent(Record):
+    """One call to a language model (filled in by the LLM layer)."""
+
+    kind: Literal["llm"] = "llm"
+    model: str
+    purpose: str = ""
+    messages: list[dict[str, str]] = Field(default_factory=list)
+    text: str = ""
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    cost_usd: float | None = None
+    latency_s: float = 0.0
+    cached: bool = False
+
+
+class NoteEvent(Record):
+    """A planner's remark worth keeping in the trace (a search's statistics, a stop reason)."""
+
+    kind: Literal["note"] = "note"
+    text: str
+    data: dict[str, object] = Field(default_factory=dict)
+
+
+Event = Annotated[QueryEvent | LLMCallEvent | NoteEvent, Field(discriminator="kind")]
+
+
+class Trace(Record):
+    """Ordered events of one run, with the states they refer to.
+
+    States are stored once in ``states`` (as sorted fact lists) and referred to by index,
+    so a trace stays small even when the same state is queried many times.
+    """
+
+    problem: str = ""
+    domain: str = ""
+    planner: str = ""
+    accounting: str = "unique"
+    budget: int | None = None
+    states: list[list[str]] = Field(default_factory=list)
+    events: list[Event] = Field(default_factory=list)
+
+    def queries(self) -> list[QueryEvent]:
+        return [e for e in self.events if isinstance(e, QueryEvent)]
+
+
+class SearchStats(Record):
+    """Counts reported by a classical search (Fast Downward's own numbers)."""
+
+    expanded: int
+    generated: int
+    evaluated: int
+    search_time_s: float | None = None
+
+
+class RunResult(Record):
+    """The outcome of one planner on one problem with one seed."""
+
+    problem: str
+    domain: str
+    planner: str
+    model: str | None = None
+    success: bool
+    status: Status
+    plan: list[str] = Field(default_factory=list)
+    wmq: int = 0
+    budget: int | None = 20
+    plan_length: int = 0
+    optimal_length: int | None = None
+    llm_calls: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    cost_usd: float | None = None
+    wall_s: float = 0.0
+    seed: int = 0
+    accounting: str = "unique"
+    error: str | None = None
+    search_stats: SearchStats | None = None
+    invalid_queries: int = 0
+    repeated_queries: int = 0
+    qplan_version: str = ""
+
+    @property
+    def optimal(self) -> bool:
+        return self.success and self.optimal_length is not None and self.plan_length == self.optimal_length

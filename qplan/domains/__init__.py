@@ -1,0 +1,1 @@
+"""World models (PDDL via pddlgym, ...), text rendering and seeded problem generators."""

@@ -1,0 +1,102 @@
+"""Finding the domain of a problem, its optimal length, and loading it as a world model."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from qplan.core.errors import InputFileError, PDDLError
+from qplan.domains.pddl.world import PDDLWorld
+
+META_FILE = "meta.json"
+
+
+@dataclass
+class LoadedProblem:
+    """A problem ready to plan on: its world model and what is known about it."""
+
+    world: PDDLWorld
+    key: str  # "<folder>/<file>", the identity used in results and transcripts
+    domain_name: str
+    problem_path: Path
+    domain_path: Path
+    optimal_length: int | None
+    kind: str = "pddl"
+
+
+def find_domain(problem: Path) -> Path:
+    """``domain.pddl`` in the problem's folder, else in its parent."""
+    for folder in (problem.parent, problem.parent.parent):
+        candidate = folder / "domain.pddl"
+        if candidate.is_file() and candidate.resolve() != problem.resolve():
+            return candidate
+    raise InputFileError(f"no domain.pddl next to {problem} or in its parent folder; pass --domain")
+
+
+def problem_key(problem: Path) -> str:
+    return f"{problem.parent.name}/{problem.name}"
+
+
+def known_optimal_length(problem: Path) -> int | None:
+    """From a qplan ``meta.json`` beside the problem, or a PlanBench optimal-plans file above it."""
+    meta = problem.parent / META_FILE
+    if meta.is_file():
+        entry = _read_json(meta).get("problems", {}).get(problem.name)
+        if entry and entry.get("optimal_length") is not None:
+            return int(entry["optimal_length"])
+    planbench = problem.parent.parent / f"optimal_plans_{problem.parent.name}.json"
+    if planbench.is_file():
+        entry = _read_json(planbench).get(problem.name)
+        if entry and "length" in entry:
+            return int(entry["length"])
+    return None
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputFileError(f"cannot read {path}: {exc}") from exc
+    return data if isinstance(data, dict) else {}
+
+
+def load_problem(problem: str | Path, domain: str | Path | None = None) -> LoadedProblem:
+    problem_path = Path(problem)
+    if problem_path.is_dir():
+        raise InputFileError(f"{problem_path} is a folder; name one problem file (qplan bench takes folders)")
+    if not problem_path.is_file():
+        raise InputFileError(f"problem file not found: {problem_path}")
+    domain_path = Path(domain) if domain else find_domain(problem_path)
+    world = PDDLWorld.from_files(domain_path, problem_path)
+    return LoadedProblem(
+        world=world,
+        key=problem_key(problem_path),
+        domain_name=world.domain.name,
+        problem_path=problem_path,
+        domain_path=domain_path,
+        optimal_length=known_optimal_length(problem_path),
+    )
+
+
+def problem_files(paths: list[str | Path]) -> list[Path]:
+    """Problem files named directly or found in folders (sorted; domain files left out)."""
+    found: list[Path] = []
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            found.extend(sorted(p for p in path.rglob("*.pddl") if not _is_domain_file(p)))
+        elif path.is_file():
+            found.append(path)
+        else:
+            raise InputFileError(f"no such file or folder: {path}")
+    if not found:
+        raise PDDLError(f"no PDDL problems found in {', '.join(map(str, paths))}")
+    return found
+
+
+def _is_domain_file(path: Path) -> bool:
+    if path.name == "domain.pddl":
+        return True
+    head = path.read_text(errors="replace")[:400].lower()
+    return "(domain" in head and "(problem" not in head

@@ -1,0 +1,1 @@
+"""PDDL: reading STRIPS(+typing) files, grounding, and the pddlgym-backed world model."""

@@ -1,0 +1,194 @@
+"""The PDDL world model: valid actions from our grounding, transitions through pddlgym.
+
+pddlgym is imported only when the first transition is asked for, so reading and
+describing problems stays light. States are frozensets of atom tuples.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import warnings
+from collections.abc import Sequence
+from functools import cached_property
+from pathlib import Path
+
+from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
+from qplan.domains.actions import atom_text, format_action, split_action
+from qplan.domains.pddl.task import (
+    Atom,
+    Domain,
+    Operator,
+    Problem,
+    ground,
+    load_domain,
+    load_problem,
+)
+from qplan.domains.render import Renderer
+
+PDDLState = frozenset[Atom]
+
+
+def import_pddlgym():
+    """Import pddlgym quietly (it prints a gym deprecation banner on import)."""
+    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
+        warnings.simplefilter("ignore")
+        import pddlgym.core
+        import pddlgym.parser
+        import pddlgym.structs
+    return pddlgym
+
+
+class PDDLWorld:
+    """A STRIPS(+typing) problem as a world model."""
+
+    def __init__(self, domain: Domain, problem: Problem):
+        self.domain = domain
+        self.problem = problem
+        self.name = domain.name
+        self.operators: list[Operator] = ground(domain, problem)
+        self._by_text = {op.text: op for op in self.operators}
+        self._schemas = {name: len(s.params) for name, s in domain.schemas.items()}
+        self._goal = frozenset(problem.goal)
+        self._init = frozenset(problem.init)
+        self._valid_cache: dict[PDDLState, tuple[str, ...]] = {}
+
+    @classmethod
+    def from_files(cls, domain_path: str | Path, problem_path: str | Path) -> PDDLWorld:
+        domain = load_domain(domain_path)
+        return cls(domain, load_problem(problem_path, domain))
+
+    # -- WorldModel protocol ------------------------------------------------
+    def initial_state(self) -> PDDLState:
+        return self._init
+
+    def is_goal(self, state: PDDLState) -> bool:
+        return self._goal <= state
+
+    def unmet_goals(self, state: PDDLState) -> list[str]:
+        return [atom_text(a) for a in self.problem.goal if a not in state]
+
+    def valid_actions(self, state: PDDLState) -> Sequence[str]:
+        cached = self._valid_cache.get(state)
+        if cached is None:
+            cached = tuple(op.text for op in self.operators if op.pre <= state)
+            if len(self._valid_cache) < 100_000:
+                self._valid_cache[state] = cached
+        return cached
+
+    def parse_action(self, text: str) -> str:
+        name, args = split_action(text)
+        if name not in self._schemas:
+            raise ActionSyntaxError(
+                f"unknown action {name!r}; this domain has {', '.join(sorted(self._schemas))}"
+            )
+        if len(args) != self._schemas[name]:
+            raise ActionSyntaxError(f"{name} takes {self._schemas[name]} arguments, got {len(args)}")
+        return format_action(name, args)
+
+    def step(self, state: PDDLState, action: str) -> PDDLState:
+        op = self._by_text.get(action)
+        if op is None:
+            name, args = split_action(action)
+            unknown = [a for a in args if a not in self._objects]
+            if unknown:
+                raise InvalidAction(f"{action} names unknown object {unknown[0]}")
+            raise InvalidAction(f"{action} can never be executed in this problem (wrong object types)")
+        missing = sorted(op.pre - state)
+        if missing:
+            raise InvalidAction(
+                f"{action} is not applicable: it requires {', '.join(atom_text(a) for a in missing)}"
+            )
+        return self._pddlgym_step(state, op)
+
+    def state_facts(self, state: PDDLState) -> list[str]:
+        return sorted(atom_text(a) for a in state)
+
+    def describe_state(self, state: PDDLState) -> str:
+        return self._renderer.state(state)
+
+    def describe_goal(self) -> str:
+        return self._renderer.goal()
+
+    # -- helpers ---------------------------------------------------------------
+    @cached_property
+    def _renderer(self) -> Renderer:
+        return Renderer(self.domain, self.problem)
+
+    @cached_property
+    def _objects(self) -> dict[str, str]:
+        return {**self.domain.constants, **self.problem.objects}
+
+    def successor_without_pddlgym(self, state: PDDLState, action: str) -> PDDLState:
+        """Our own STRIPS transition (used to cross-check pddlgym in tests)."""
+        return self._by_text[action].apply(state)
+
+    @cached_property
+    def _gym(self):
+        pddlgym = import_pddlgym()
+        try:
+            with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):
+                warnings.simplefilter("ignore")
+                dom = pddlgym.parser.PDDLDomainParser(
+                    self.domain.path, expect_action_preds=False, operators_as_actions=True
+                )
+                prob = pddlgym.parser.PDDLProblemParser(
+                    self.problem.path, dom.domain_name, dom.types, dom.predicates, dom.actions, dom.constants
+                )
+        except Exception as exc:  # pddlgym raises bare assertions and regex errors
+            raise PDDLError(f"pddlgym cannot read {self.problem.path}: {exc or type(exc).__name__}") from exc
+        entities = {o.name: o for o in prob.objects}
+        return _GymBridge(pddlgym, dom, prob, entities)
+
+    def _pddlgym_step(self, state: PDDLState, op: Operator) -> PDDLState:
+        bridge = self._gym
+        try:
+            after = bridge.core.get_successor_state(
+                bridge.to_state(state), bridge.action(op), bridge.domain, raise_error_on_invalid_action=True
+            )
+        except bridge.core.InvalidAction as exc:
+            raise InvalidAction(f"{op.text} is not applicable in this state") from exc
+        return bridge.from_state(after)
+
+
+class _GymBridge:
+    """Converts between our atom tuples and pddlgym's literals, caching both directions."""
+
+    def __init__(self, pddlgym, domain, problem, entities):
+        self.core = pddlgym.core
+        self.structs = pddlgym.structs
+        self.domain = domain
+        self.problem = problem
+        self.entities = entities
+        self.objects = frozenset(problem.objects)
+        self._to: dict[Atom, object] = {}
+        self._from: dict[object, Atom] = {}
+        self._actions: dict[str, object] = {}
+
+    def literal(self, atom: Atom):
+        lit = self._to.get(atom)
+        if lit is None:
+            lit = self.domain.predicates[atom[0]](*(self.entities[a] for a in atom[1:]))
+            self._to[atom] = lit
+            self._from[lit] = atom
+        return lit
+
+    def to_state(self, state: PDDLState):
+        return self.structs.State(frozenset(map(self.literal, state)), self.objects, self.problem.goal)
+
+    def from_state(self, gym_state) -> PDDLState:
+        atoms = []
+        for lit in gym_state.literals:
+            atom = self._from.get(lit)
+            if atom is None:
+                atom = (lit.predicate.name, *(v.name for v in lit.variables))
+                self._from[lit] = atom
+            atoms.append(atom)
+        return frozenset(atoms)
+
+    def action(self, op: Operator):
+        lit = self._actions.get(op.text)
+        if lit is None:
+            lit = self.domain.predicates[op.name](*(self.entities[a] for a in op.args))
+            self._actions[op.text] = lit
+        return lit

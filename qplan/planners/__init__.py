@@ -1,0 +1,1 @@
+"""Planners: one module per family, found by name through ``registry``."""

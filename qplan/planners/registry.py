@@ -1,0 +1,71 @@
+"""The explicit name -> planner table. Modules are imported only when a planner is built,
+so choosing one planner never loads another's dependencies."""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+from dataclasses import dataclass, field
+
+from qplan.core.errors import UnknownPlannerError
+from qplan.planners.base import Planner
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    name: str
+    module: str
+    cls: str
+    needs_model: bool
+    family: str
+    description: str
+    options: dict[str, object] = field(default_factory=dict)
+    pddl_only: bool = False
+
+
+_SEARCH_WORDS = {"astar": "A*", "wastar": "weighted A* (w=3)", "gbfs": "greedy best-first"}
+_HEURISTIC_WORDS = {"lmcut": "LM-cut", "ff": "FF", "cg": "causal graph", "blind": "blind"}
+
+
+def _classical(search: str, heuristic: str, name: str | None = None) -> PlannerSpec:
+    return PlannerSpec(
+        name=name or f"classical:{search}-{heuristic}",
+        module="qplan.planners.classical",
+        cls="ClassicalPlanner",
+        needs_model=False,
+        family="classical",
+        description=f"Fast Downward, {_SEARCH_WORDS[search]} with the {_HEURISTIC_WORDS[heuristic]} heuristic; "
+        "WMQ = evaluated states - 1",
+        options={"search": search, "heuristic": heuristic},
+        pddl_only=True,
+    )
+
+
+PLANNERS: dict[str, PlannerSpec] = {
+    "classical": _classical("gbfs", "lmcut", name="classical"),
+    "classical:astar-lmcut": _classical("astar", "lmcut"),
+    "classical:astar-ff": _classical("astar", "ff"),
+    "classical:astar-cg": _classical("astar", "cg"),
+    "classical:astar-blind": _classical("astar", "blind"),
+    "classical:wastar-lmcut": _classical("wastar", "lmcut"),
+    "classical:wastar-ff": _classical("wastar", "ff"),
+    "classical:wastar-cg": _classical("wastar", "cg"),
+    "classical:gbfs-lmcut": _classical("gbfs", "lmcut"),
+    "classical:gbfs-ff": _classical("gbfs", "ff"),
+    "classical:gbfs-cg": _classical("gbfs", "cg"),
+}
+
+
+def spec(name: str) -> PlannerSpec:
+    key = name.strip().lower()
+    if key not in PLANNERS:
+        close = difflib.get_close_matches(key, list(PLANNERS), n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise UnknownPlannerError(f"unknown planner {name!r}{hint}; run 'qplan planners' for the list")
+    return PLANNERS[key]
+
+
+def create(name: str) -> Planner:
+    found = spec(name)
+    module = importlib.import_module(found.module)
+    return getattr(module, found.cls)(found.name, **found.options)

@@ -1,0 +1,100 @@
+"""Run one planner on one problem and turn what happened into a RunResult and a Trace."""
+
+from __future__ import annotations
+
+import random
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import qplan
+from qplan.core.errors import BudgetExhausted, QplanError, UsageError
+from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
+from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
+from qplan.domains.load import LoadedProblem
+from qplan.planners import registry
+from qplan.planners.base import Outcome, PlanningTask
+
+
+@dataclass
+class RunOptions:
+    budget: int | None = 20
+    seed: int = 0
+    accounting: str = "unique"
+    max_steps: int = 20
+    model: str | None = None
+
+
+def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
+                listener: Callable[[Event], None] | None = None) -> tuple[RunResult, Trace]:
+    """Solve ``problem`` with the named planner.
+
+    Errors in the input (unknown planner, a planner that needs a model and got none) are
+    raised; errors during the run end it with status ``error`` and are kept in the result.
+    """
+    options = options or RunOptions()
+    spec = registry.spec(planner_name)
+    if spec.needs_model and not options.model:
+        raise UsageError(f"planner {spec.name} needs a model: pass --model")
+    planner = registry.create(spec.name)
+    trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name)
+    oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
+    if listener:
+        oracle.subscribe(listener)
+    task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
+                        model=options.model, rng=random.Random(options.seed))
+
+    started = time.perf_counter()
+    try:
+        outcome = planner.solve(task)
+    except BudgetExhausted as exc:
+        outcome = Outcome(status="budget_exhausted", error=str(exc))
+    except UsageError:
+        raise
+    except QplanError as exc:
+        outcome = Outcome(status="error", error=str(exc))
+    wall = time.perf_counter() - started
+
+    wmq = oracle.wmq if outcome.external_wmq is None else outcome.external_wmq
+    status = outcome.status
+    reached = False
+    if outcome.plan:
+        reached, rollout = plan_reaches_goal(problem.world, outcome.plan)
+        if status == "solved" and not reached:
+            status = "error"
+            outcome.error = outcome.error or f"the returned plan does not reach the goal (step {rollout.failed_index})"
+    elif problem.world.is_goal(oracle.initial_state) and status == "solved":
+        reached = True
+    within = options.budget is None or wmq <= options.budget
+    if status == "solved" and not within:
+        status = "budget_exhausted"
+    success = reached and within and status == "solved"
+
+    calls = [e for e in trace.events if isinstance(e, LLMCallEvent)]
+    costs = [e.cost_usd for e in calls]
+    result = RunResult(
+        problem=problem.key,
+        domain=problem.domain_name,
+        planner=spec.name,
+        model=options.model if spec.needs_model else None,
+        success=success,
+        status=status,
+        plan=outcome.plan,
+        wmq=wmq,
+        budget=options.budget,
+        plan_length=len(outcome.plan),
+        optimal_length=problem.optimal_length,
+        llm_calls=len(calls),
+        prompt_tokens=sum(e.prompt_tokens for e in calls),
+        completion_tokens=sum(e.completion_tokens for e in calls),
+        cost_usd=None if (not calls or any(c is None for c in costs)) else sum(costs),
+        wall_s=round(wall, 6),
+        seed=options.seed,
+        accounting=options.accounting,
+        error=outcome.error,
+        search_stats=outcome.search_stats,
+        invalid_queries=oracle.invalid_queries,
+        repeated_queries=oracle.repeated_queries,
+        qplan_version=qplan.__version__,
+    )
+    return result, trace

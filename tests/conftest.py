@@ -1,0 +1,77 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from qplan.core.errors import ActionSyntaxError, InvalidAction
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared"
+PLANBENCH = SHARED / "planbench"
+DOMAINS = ROOT / "domains"
+
+
+def need_shared(path: Path) -> Path:
+    """Skip, saying why, when the shared benchmark folder is not beside the checkout."""
+    if not path.exists():
+        pytest.skip(f"{path} is absent: the PlanBench/paper files live in ../shared beside the checkout")
+    return path
+
+
+@pytest.fixture
+def planbench() -> Path:
+    return need_shared(PLANBENCH)
+
+
+class LineWorld:
+    """A fake integer world: states 0..size, 'inc' and 'dec' move by one, goal is ``size``."""
+
+    name = "line"
+
+    def __init__(self, size: int = 5):
+        self.size = size
+        self.steps = 0
+
+    def initial_state(self) -> int:
+        return 0
+
+    def is_goal(self, state: int) -> bool:
+        return state == self.size
+
+    def valid_actions(self, state: int) -> list[str]:
+        actions = []
+        if state < self.size:
+            actions.append("inc()")
+        if state > 0:
+            actions.append("dec()")
+        return actions
+
+    def parse_action(self, text: str) -> str:
+        word = text.strip().lower().rstrip("()")
+        if word not in ("inc", "dec"):
+            raise ActionSyntaxError(f"cannot read {text!r}")
+        return word + "()"
+
+    def step(self, state: int, action: str) -> int:
+        if action not in self.valid_actions(state):
+            raise InvalidAction(f"{action} is not possible in {state}")
+        self.steps += 1
+        return state + (1 if action == "inc()" else -1)
+
+    def state_facts(self, state: int) -> list[str]:
+        return [f"at({state})"]
+
+    def unmet_goals(self, state: int) -> list[str]:
+        return [] if self.is_goal(state) else [f"at({self.size})"]
+
+    def describe_state(self, state: int) -> str:
+        return f"At {state}."
+
+    def describe_goal(self) -> str:
+        return f"Reach {self.size}."
+
+
+@pytest.fixture
+def line_world() -> LineWorld:
+    return LineWorld()

@@ -1,0 +1,91 @@
+import json
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from qplan.core.oracle import plan_reaches_goal
+from qplan.domains.load import load_problem
+from qplan.domains.pddl.world import PDDLWorld
+from qplan.domains.problemset import generate_set
+from qplan.planners.bfs import shortest_plan
+from qplan.planners.fd import run_fd
+from tests.conftest import DOMAINS
+
+SETS = {"blocksworld": 100, "grippers": 100, "logistics": 100, "gripper": 100}
+
+
+def meta(domain: str) -> dict:
+    return json.loads((DOMAINS / domain / "problems" / "meta.json").read_text())
+
+
+@pytest.mark.parametrize("domain", SETS)
+def test_shipped_set_is_complete_and_its_recorded_plans_are_optimal_length_and_valid(domain):
+    problems = meta(domain)["problems"]
+    files = sorted((DOMAINS / domain / "problems").glob("*.pddl"))
+    assert len(files) == SETS[domain] == len(problems)
+    lengths = []
+    for path in files:
+        entry = problems[path.name]
+        world = load_problem(path).world
+        ok, _ = plan_reaches_goal(world, entry["optimal_plan"])
+        assert ok, path
+        assert len(entry["optimal_plan"]) == entry["optimal_length"]
+        lengths.append(entry["optimal_length"])
+    assert all(4 <= n <= 20 for n in lengths)
+    assert len(set(lengths)) >= 5  # a spread of difficulties, not one size
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("domain", SETS)
+def test_shipped_optimal_lengths_match_fast_downward(domain):
+    problems = meta(domain)["problems"]
+    folder = DOMAINS / domain / "problems"
+
+    def fd_length(name: str) -> int:
+        return len(run_fd(DOMAINS / domain / "domain.pddl", folder / name, "astar", "lmcut").plan)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        found = dict(zip(problems, pool.map(fd_length, problems), strict=True))
+    assert found == {name: entry["optimal_length"] for name, entry in problems.items()}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("domain", SETS)
+def test_optimal_lengths_agree_with_breadth_first_search(domain):
+    """An independent check of Fast Downward's optimality on the first problems of each set."""
+    problems = meta(domain)["problems"]
+    for name in list(problems)[:8]:
+        world = load_problem(DOMAINS / domain / "problems" / name).world
+        plan = shortest_plan(_pure(world))
+        assert plan is not None and len(plan) == problems[name]["optimal_length"], name
+
+
+def _pure(world: PDDLWorld):
+    """The same world with our own STRIPS successor, so BFS does not wait on pddlgym."""
+
+    class Pure:
+        def __getattr__(self, item):
+            return getattr(world, item)
+
+        def step(self, state, action):
+            return world.successor_without_pddlgym(state, action)
+
+    return Pure()
+
+
+def test_generation_is_deterministic_and_reproduces_the_shipped_set(tmp_path):
+    for domain in ("blocksworld", "logistics"):
+        generate_set(domain, 3, 0, tmp_path / domain)
+        for index in (1, 2, 3):
+            name = f"p{index:03d}.pddl"
+            assert (tmp_path / domain / name).read_text() == (DOMAINS / domain / "problems" / name).read_text()
+        assert (tmp_path / domain / "domain.pddl").is_file()  # copied so the folder stands alone
+
+
+def test_other_seed_gives_other_problems(tmp_path):
+    generate_set("blocksworld", 2, 7, tmp_path / "a")
+    generate_set("blocksworld", 2, 7, tmp_path / "b")
+    generate_set("blocksworld", 2, 8, tmp_path / "c")
+    a = (tmp_path / "a" / "p001.pddl").read_text()
+    assert a == (tmp_path / "b" / "p001.pddl").read_text()
+    assert a != (tmp_path / "c" / "p001.pddl").read_text()

@@ -1,0 +1,56 @@
+"""Our validator against KCL's VAL on every recorded LLM plan of PlanBench (13,780 plans)."""
+
+import json
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from qplan.domains.load import load_problem
+from qplan.domains.validate import parse_plan, run_val, validate_plan
+from tests.conftest import DOMAINS
+
+SOURCES = [
+    ("blocksworld.jsonl", "blocksworld/generated_basic"),
+    ("blocksworld_3.jsonl", "blocksworld/generated_basic_3"),
+    ("logistics.jsonl", "logistics/generated_basic"),
+]
+# Replayed by hand, these two plans are valid; the recorded field says otherwise.
+RECORDED_WRONG = {("blocksworld.jsonl", "instance-428.pddl", "gemini-1.5-flash"),
+                  ("blocksworld.jsonl", "instance-435.pddl", "gemini-1.5-flash")}
+
+
+def test_val_binary_runs_on_a_known_plan(tmp_path):
+    loaded = load_problem(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
+    meta = json.loads((DOMAINS / "blocksworld" / "problems" / "meta.json").read_text())
+    plan = meta["problems"]["p001.pddl"]["optimal_plan"]
+    assert run_val(loaded.domain_path, loaded.problem_path, plan).valid
+    assert not run_val(loaded.domain_path, loaded.problem_path, plan[:-1]).valid
+    assert not run_val(loaded.domain_path, loaded.problem_path, ["fly(a,b)"]).valid
+
+
+@pytest.mark.slow
+def test_validator_agrees_with_val_on_every_recorded_plan(planbench):
+    rows = []
+    for filename, folder in SOURCES:
+        for line in (planbench / "val_verdicts" / filename).read_text().splitlines():
+            record = json.loads(line)
+            rows.append((filename, planbench / folder / record["instance"], record))
+    assert len(rows) == 13_780
+    loaded = {path: load_problem(path) for path in sorted({p for _, p, _ in rows})}
+
+    def check(row):
+        filename, path, record = row
+        problem = loaded[path]
+        actions = parse_plan(record["plan"]).actions
+        ours = validate_plan(problem.world, actions).valid
+        val = run_val(problem.domain_path, problem.problem_path, actions).valid
+        return filename, record, ours, val
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        outcomes = list(pool.map(check, rows))
+    disagreements = [(f, r["instance"], r["model"]) for f, r, ours, val in outcomes if ours != val]
+    assert disagreements == []
+    recorded_off = {(f, r["instance"], r["model"]) for f, r, _, val in outcomes if val != r["val_valid"]}
+    assert recorded_off == RECORDED_WRONG
+    valid_count = sum(val for *_, val in outcomes)
+    assert 4000 < valid_count < 6000  # both verdicts occur in quantity
