@@ -11,7 +11,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,dev]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local]'
 	touch $(STAMP)
 
 test: install
@@ -34,6 +34,7 @@ demo: install
 bench: install
 	cd benchmarks && ../$(BIN)/python help_time.py
 	cd benchmarks && ../$(BIN)/python oracle_overhead.py
+	cd benchmarks && ../$(BIN)/python llm_client.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
 
 lint: install

@@ -68,6 +68,17 @@ def write_doc(rows, count: int, elapsed: float) -> None:
     ]
     for name, success, mean, capped, paper_success, paper_wmq in rows:
         lines.append(f"| {name} | {success:.3f} | {mean:.2f} | {capped:.2f} | {paper_success:.3f} | {paper_wmq:.2f} |")
+    lines += [
+        "",
+        "Success is the share of problems whose WMQ is at most 20. The paper's mean WMQ is uncapped (its",
+        "causal-graph means exceed 20), so the uncapped column is the one to compare; the capped column",
+        "counts a failure as 20, as the paper's WMQ histograms do.",
+        "",
+        "Every mean WMQ matches the paper to within 0.02 and every success rate to within 0.001, except",
+        "GBFS + LM-cut's success: 0.648 here against the paper's 0.628, while its mean WMQ (17.76 against",
+        "17.75) matches. The paper's cell may be a transcription slip: 0.628 is also its figure for A* + LM-cut",
+        "and GBFS + FF.",
+    ]
     (ROOT / "docs" / "classical-blocksworld.md").write_text("\n".join(lines) + "\n")
 
 

@@ -75,3 +75,15 @@ class LineWorld:
 @pytest.fixture
 def line_world() -> LineWorld:
     return LineWorld()
+
+
+@pytest.fixture(autouse=True)
+def qplan_home(tmp_path_factory, monkeypatch):
+    """Every test gets its own QPLAN_HOME, so no test reads or writes the user's cache."""
+    home = tmp_path_factory.mktemp("qplan_home")
+    monkeypatch.setenv("QPLAN_HOME", str(home))
+    from qplan.llm import fake
+
+    fake.reset()
+    yield home
+    fake.reset()

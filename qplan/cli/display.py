@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult
@@ -20,18 +21,18 @@ class LiveTrace:
             r = event.response
             if r.error:
                 tag = "[red]refused[/red]" + (" (charged)" if r.charged else "")
-                tail = f" [dim]{r.error}[/dim]"
+                tail = f" [dim]{escape(r.error)}[/dim]"
             else:
                 tag = "[cyan]memory[/cyan]" if r.cached else "[green]ok[/green]"
                 tail = f" → s{r.next_state_id}"
             self.console.print(
                 f"  wmq {event.wmq_after:>3}/{self.budget}  s{event.query.state_id} "
-                f"[bold]{event.query.action}[/bold] {tag}{tail}", highlight=False)
+                f"[bold]{escape(event.query.action)}[/bold] {tag}{tail}", highlight=False)
         elif isinstance(event, NoteEvent):
-            self.console.print(f"  [dim]{event.text}[/dim]", highlight=False)
+            self.console.print(f"  [dim]{escape(event.text)}[/dim]", highlight=False)
         elif isinstance(event, LLMCallEvent):
             self.console.print(
-                f"  [magenta]llm[/magenta] {event.model} {event.purpose} "
+                f"  [magenta]llm[/magenta] {escape(event.model)} {escape(event.purpose)} "
                 f"({event.prompt_tokens}+{event.completion_tokens} tokens)", highlight=False)
 
 
@@ -42,7 +43,7 @@ def summary_table(result: RunResult) -> Table:
     colour = "green" if result.success else "red"
     optimal = "" if result.optimal_length is None else f" (optimal {result.optimal_length})"
     rows = [
-        ("problem", f"{result.problem} [{result.domain}]"),
+        ("problem", f"{result.problem} ({result.domain})"),
         ("planner", result.planner + (f" with {result.model}" if result.model else "")),
         ("status", f"[{colour}]{result.status}[/{colour}]" + ("" if result.success else "  (not a success)")),
         ("wmq", f"{result.wmq} of budget {result.budget if result.budget is not None else '∞'} ({result.accounting})"),
@@ -58,5 +59,6 @@ def summary_table(result: RunResult) -> Table:
         rows.append(("error", result.error))
     rows.append(("time", f"{result.wall_s:.2f} s"))
     for key, value in rows:
-        table.add_row(key, value)
+        # Only the status cell carries markup; everything else is shown literally.
+        table.add_row(key, value if key == "status" else escape(value))
     return table

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import typer
 
+from qplan.cli import llm
 from qplan.cli.generate import generate
 from qplan.cli.planners import planners
 from qplan.cli.solve import solve
@@ -21,6 +22,7 @@ app.command("solve")(solve)
 app.command("validate")(validate)
 app.command("generate")(generate)
 app.command("planners")(planners)
+app.add_typer(llm.app, name="llm")
 
 
 def main() -> None:

@@ -20,3 +20,5 @@ Accounting = Annotated[
 ]
 MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="Decision limit for LLM planners.")]
 Model = Annotated[str | None, typer.Option("--model", "-m", help="Model for LLM planners (a litellm model string).")]
+Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and write), off, or only (never call a model).")]
+ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]

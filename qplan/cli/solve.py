@@ -42,7 +42,7 @@ def solve(
     console = Console()
     live = None
     if not json_out and console.is_terminal:
-        console.print(f"[bold]{loaded.key}[/bold] with [bold]{planner}[/bold]", highlight=False)
+        console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
     run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model)
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)

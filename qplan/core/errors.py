@@ -63,3 +63,21 @@ class PlannerFailure(QplanError):
 
 class UnsolvableError(QplanError):
     """The problem has no plan."""
+
+
+class LLMError(QplanError):
+    """A model call failed for good (after any retries); the message never holds secrets."""
+
+
+class LLMAuthError(LLMError):
+    """The provider refused the credentials or the request; retrying cannot help."""
+
+    exit_code = 2
+
+
+class CacheMissError(LLMError):
+    """``--cache only`` was asked for and the request is not in the cache."""
+
+
+class TranscriptError(LLMError):
+    """A recorded-model transcript is missing, unreadable, or has no reply left."""

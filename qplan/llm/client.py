@@ -1,0 +1,220 @@
+"""The one way to call a model: cache, concurrency limit, retries, usage, cost and log.
+
+Model strings are litellm's (``openai/gpt-4o``, ``anthropic/...``, ``ollama/...``,
+``openai/<name>`` with ``api_base`` for any OpenAI-compatible server) plus qplan's own
+providers: ``local/gemma3-270m`` or ``local/<file.gguf>``, ``fake/<name>`` (scripted, for
+tests) and ``replay/<transcripts.jsonl>`` (recorded replies).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import threading
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from pydantic import BaseModel
+
+from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, UsageError
+from qplan.llm.retry import looks_like_auth, own_error, retrying
+from qplan.llm.secrets import redact
+from qplan.llm.store import CachedReply, Store
+
+CACHE_MODES = ("on", "off", "only")
+_AUTH_NAMES = {"AuthenticationError", "PermissionDeniedError", "NotFoundError", "BadRequestError"}
+
+_limit_lock = threading.Lock()
+_limit = threading.BoundedSemaphore(int(os.environ.get("QPLAN_LLM_CONCURRENCY", "8")))
+
+
+def set_concurrency(limit: int) -> None:
+    """How many model requests may be in flight at once in this process (all threads)."""
+    global _limit
+    with _limit_lock:
+        _limit = threading.BoundedSemaphore(max(1, limit))
+
+
+def concurrency_limit() -> threading.BoundedSemaphore:
+    return _limit
+
+
+def import_litellm():
+    """Import litellm offline-safe: with its bundled price map, quiet, with qplan's providers."""
+    # Without this, import litellm tries to fetch the price map over the network.
+    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+    import litellm
+
+    litellm.suppress_debug_info = True
+    from qplan.llm.providers import register
+
+    register(litellm)
+    return litellm
+
+
+class Completion(BaseModel):
+    text: str
+    model: str
+    prompt_tokens: int
+    completion_tokens: int
+    cost_usd: float | None
+    latency_s: float
+    cached: bool
+    cache_key: str
+    sample_index: int = 0
+    attempts: int = 1
+
+
+@dataclass
+class LLMSettings:
+    cache: str = "on"
+    attempts: int = 4
+    timeout_s: float = 120.0
+    max_wait_s: float = 30.0
+    api_base: str | None = None
+
+
+def cache_key(model: str, messages: list[dict], params: dict, sample_index: int) -> str:
+    """SHA-256 over everything that changes a reply (never Python's per-process ``hash``)."""
+    payload = json.dumps({"model": model, "messages": messages, "params": params, "sample": sample_index},
+                         sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(payload.encode()).hexdigest()
+
+
+def price(litellm, model: str, prompt_tokens: int, completion_tokens: int) -> float | None:
+    """Cost in USD from litellm's price map, or None when it does not know the model."""
+    if model.split("/", 1)[0] in ("fake", "replay", "local"):
+        return None
+    try:
+        prompt_cost, completion_cost = litellm.cost_per_token(
+            model=model, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens)
+    except Exception:
+        return None
+    return float(prompt_cost + completion_cost)
+
+
+def check_model_string(litellm, model: str) -> None:
+    """Refuse a model string litellm cannot route, before any request or retry."""
+    try:
+        litellm.get_llm_provider(model)
+    except Exception:
+        raise UsageError(
+            f"cannot tell the provider of model {model!r}: use a litellm model string such as openai/gpt-4o, "
+            "anthropic/claude-3-5-sonnet-latest, ollama/llama3, openai/<name> with --api-base, or local/gemma3-270m"
+        ) from None
+
+
+class LLMClient:
+    """One client per run: it numbers repeated samples and calls so reruns replay exactly."""
+
+    def __init__(self, settings: LLMSettings | None = None, store: Store | None = None,
+                 run_id: str | None = None, sleep: Callable[[float], None] = time.sleep):
+        self.settings = settings or LLMSettings()
+        if self.settings.cache not in CACHE_MODES:
+            raise UsageError(f"unknown cache mode {self.settings.cache!r}; choose from {', '.join(CACHE_MODES)}")
+        self.store = store or Store()
+        self.run_id = run_id
+        self._sleep = sleep
+        self._samples: Counter[str] = Counter()
+        self._calls_per_problem: Counter[str] = Counter()
+        self._lock = threading.Lock()
+
+    def complete(self, messages: list[dict[str, str]], model: str, *, temperature: float = 0.7,
+                 seed: int | None = None, max_tokens: int | None = None, stop: list[str] | None = None,
+                 metadata: dict[str, object] | None = None) -> Completion:
+        params = {"temperature": temperature, "seed": seed, "max_tokens": max_tokens, "stop": stop,
+                  "api_base": self.settings.api_base}
+        base = cache_key(model, messages, params, 0)
+        metadata = dict(metadata or {})
+        with self._lock:
+            # Identical requests sampled at temperature > 0 are distinct samples, numbered in order.
+            sample = self._samples[base] if temperature > 0 else 0
+            self._samples[base] += 1
+            problem = str(metadata.get("problem", ""))
+            metadata["call_index"] = self._calls_per_problem[problem]
+            self._calls_per_problem[problem] += 1
+        key = cache_key(model, messages, params, sample)
+
+        if self.settings.cache in ("on", "only"):
+            hit = self.store.get(key)
+            if hit is not None:
+                done = Completion(text=hit.text, model=model, prompt_tokens=hit.prompt_tokens,
+                                  completion_tokens=hit.completion_tokens, cost_usd=hit.cost_usd, latency_s=0.0,
+                                  cached=True, cache_key=key, sample_index=sample, attempts=0)
+                self._log(done, messages, params, None)
+                return done
+            if self.settings.cache == "only":
+                error = CacheMissError(f"cache only: no cached reply from {model} for this request "
+                                       f"(key {key[:12]}); rerun with --cache on to call the model")
+                self._log_failure(model, messages, params, key, str(error), 0)
+                raise error
+
+        done = self._call(model, messages, params, key, sample, metadata)
+        if self.settings.cache == "on":
+            self.store.put(key, model, CachedReply(done.text, done.prompt_tokens, done.completion_tokens, done.cost_usd))
+        self._log(done, messages, params, None)
+        return done
+
+    def _call(self, model: str, messages: list[dict], params: dict, key: str, sample: int,
+              metadata: dict) -> Completion:
+        litellm = import_litellm()
+        check_model_string(litellm, model)
+        kwargs: dict[str, object] = {"model": model, "messages": messages, "temperature": params["temperature"],
+                                     "timeout": self.settings.timeout_s, "num_retries": 0, "metadata": metadata}
+        for name in ("seed", "max_tokens", "stop", "api_base"):
+            if params[name] is not None:
+                kwargs[name] = params[name]
+        attempts = 0
+        started = time.perf_counter()
+        try:
+            for attempt in retrying(self.settings.attempts, self.settings.max_wait_s, self._sleep, model):
+                with attempt:
+                    attempts += 1
+                    with concurrency_limit():
+                        started = time.perf_counter()
+                        response = litellm.completion(**kwargs)
+        except Exception as exc:
+            message = self._describe(model, exc, attempts)
+            self._log_failure(model, messages, params, key, message, attempts)
+            inner = own_error(exc)
+            if inner is not None:
+                raise inner from None
+            names = {cls.__name__ for cls in type(exc).__mro__}
+            final = names & _AUTH_NAMES or looks_like_auth(exc)
+            raise (LLMAuthError if final else LLMError)(message) from None
+        latency = time.perf_counter() - started
+        usage = getattr(response, "usage", None)
+        prompt_tokens = int(getattr(usage, "prompt_tokens", 0) or 0)
+        completion_tokens = int(getattr(usage, "completion_tokens", 0) or 0)
+        text = response.choices[0].message.content or ""
+        return Completion(text=text, model=model, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens,
+                          cost_usd=price(litellm, model, prompt_tokens, completion_tokens), latency_s=latency,
+                          cached=False, cache_key=key, sample_index=sample, attempts=attempts)
+
+    @staticmethod
+    def _describe(model: str, exc: BaseException, attempts: int) -> str:
+        inner = own_error(exc)
+        if inner is not None:
+            return redact(str(inner))
+        text = " ".join(str(exc).split())
+        name = type(exc).__name__
+        for prefix in ("litellm.", f"{name}: ", "litellm.", f"{name}: "):
+            text = text.removeprefix(prefix)
+        tries = f" after {attempts} attempts" if attempts > 1 else ""
+        return redact(f"model {model} failed{tries}: {type(exc).__name__}: {text[:300]}")
+
+    def _log(self, done: Completion, messages: list, params: dict, error: str | None) -> None:
+        self.store.log_call(run_id=self.run_id, model=done.model, params=params, messages=messages,
+                            response=done.text, prompt_tokens=done.prompt_tokens,
+                            completion_tokens=done.completion_tokens,
+                            cost_usd=(0.0 if done.cost_usd is not None else None) if done.cached else done.cost_usd,
+                            latency_s=done.latency_s, cached=done.cached, cache_key=done.cache_key, error=error,
+                            attempts=done.attempts)
+
+    def _log_failure(self, model: str, messages: list, params: dict, key: str, error: str, attempts: int) -> None:
+        self.store.log_call(run_id=self.run_id, model=model, params=params, messages=messages, response=None,
+                            prompt_tokens=0, completion_tokens=0, cost_usd=None, latency_s=0.0, cached=False,
+                            cache_key=key, error=error, attempts=attempts)

@@ -1,0 +1,56 @@
+"""A recorded model, ``replay/<transcripts.jsonl>``, answering from someone else's run.
+
+Each line holds ``problem`` (the problem file with its parent folder, e.g.
+``generated_basic_3/instance-5.pddl``) and ``responses`` in order: the n-th call made while
+solving that problem gets the n-th response. The client numbers calls per problem and passes
+that number, with the problem, as request metadata.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+
+from qplan.core.errors import TranscriptError
+
+_transcripts: dict[str, dict[str, list[str]]] = {}
+_lock = threading.Lock()
+
+
+def load(path: str) -> dict[str, list[str]]:
+    with _lock:
+        if path not in _transcripts:
+            _transcripts[path] = _read(Path(path))
+        return _transcripts[path]
+
+
+def _read(path: Path) -> dict[str, list[str]]:
+    if not path.is_file():
+        raise TranscriptError(f"transcript file not found: {path}")
+    table: dict[str, list[str]] = {}
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            problem, responses = row["problem"], row["responses"]
+        except (ValueError, KeyError, TypeError) as exc:
+            raise TranscriptError(f"{path}:{number}: not a transcript line (needs 'problem' and 'responses')") from exc
+        if not isinstance(responses, list) or not all(isinstance(r, str) for r in responses):
+            raise TranscriptError(f"{path}:{number}: 'responses' must be a list of strings")
+        table[str(problem)] = responses
+    return table
+
+
+def answer(path: str, metadata: dict) -> str:
+    problem = str(metadata.get("problem", ""))
+    index = int(metadata.get("call_index", 0))
+    table = load(path)
+    if problem not in table:
+        raise TranscriptError(f"transcript {path} has no responses for problem {problem or '(none given)'}")
+    responses = table[problem]
+    if index >= len(responses):
+        raise TranscriptError(f"transcript exhausted: {problem} has {len(responses)} recorded responses, "
+                              f"call {index + 1} asked for one more")
+    return responses[index]

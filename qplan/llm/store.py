@@ -1,0 +1,172 @@
+"""SQLite cache of model replies and log of every call, safe for many threads and processes.
+
+WAL mode and a busy timeout let bench workers write at once; the schema grows by an
+ordered list of named migrations, each applied once inside an immediate transaction.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from qplan.llm.paths import store_path
+
+MIGRATIONS: list[tuple[str, str]] = [
+    (
+        "001_cache",
+        """CREATE TABLE cache (
+               key TEXT PRIMARY KEY,
+               model TEXT NOT NULL,
+               text TEXT NOT NULL,
+               prompt_tokens INTEGER NOT NULL,
+               completion_tokens INTEGER NOT NULL,
+               cost_usd REAL,
+               created_at REAL NOT NULL)""",
+    ),
+    (
+        "002_calls",
+        """CREATE TABLE calls (
+               id INTEGER PRIMARY KEY AUTOINCREMENT,
+               at REAL NOT NULL,
+               run_id TEXT,
+               model TEXT NOT NULL,
+               params TEXT NOT NULL,
+               messages TEXT NOT NULL,
+               response TEXT,
+               prompt_tokens INTEGER NOT NULL DEFAULT 0,
+               completion_tokens INTEGER NOT NULL DEFAULT 0,
+               cost_usd REAL,
+               latency_s REAL NOT NULL DEFAULT 0,
+               cached INTEGER NOT NULL DEFAULT 0,
+               cache_key TEXT,
+               error TEXT)""",
+    ),
+    ("003_calls_by_run", "CREATE INDEX calls_by_run ON calls (run_id, at)"),
+    ("004_calls_attempts", "ALTER TABLE calls ADD COLUMN attempts INTEGER NOT NULL DEFAULT 1"),
+]
+
+
+@dataclass
+class CachedReply:
+    text: str
+    prompt_tokens: int
+    completion_tokens: int
+    cost_usd: float | None
+
+
+@dataclass
+class CallRow:
+    id: int
+    at: float
+    run_id: str | None
+    model: str
+    params: dict
+    messages: list
+    response: str | None
+    prompt_tokens: int
+    completion_tokens: int
+    cost_usd: float | None
+    latency_s: float
+    cached: bool
+    cache_key: str | None
+    error: str | None
+    attempts: int
+
+
+class Store:
+    """One database file; a connection per thread."""
+
+    def __init__(self, path: str | Path | None = None):
+        self.path = Path(path) if path else store_path()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._local = threading.local()
+        self._migrate()
+
+    def _conn(self) -> sqlite3.Connection:
+        conn = getattr(self._local, "conn", None)
+        if conn is None:
+            conn = sqlite3.connect(self.path, timeout=60, isolation_level=None)
+            conn.execute("PRAGMA busy_timeout = 60000")
+            conn.execute("PRAGMA journal_mode = WAL")
+            conn.execute("PRAGMA synchronous = NORMAL")
+            self._local.conn = conn
+        return conn
+
+    def _migrate(self) -> None:
+        conn = self._conn()
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            conn.execute("CREATE TABLE IF NOT EXISTS migrations (name TEXT PRIMARY KEY, applied_at REAL NOT NULL)")
+            done = {row[0] for row in conn.execute("SELECT name FROM migrations")}
+            for name, sql in MIGRATIONS:
+                if name not in done:
+                    conn.execute(sql)
+                    conn.execute("INSERT INTO migrations VALUES (?, ?)", (name, time.time()))
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    def applied_migrations(self) -> list[str]:
+        return [row[0] for row in self._conn().execute("SELECT name FROM migrations ORDER BY name")]
+
+    # -- cache ----------------------------------------------------------------
+    def get(self, key: str) -> CachedReply | None:
+        row = self._conn().execute(
+            "SELECT text, prompt_tokens, completion_tokens, cost_usd FROM cache WHERE key = ?", (key,)
+        ).fetchone()
+        return CachedReply(*row) if row else None
+
+    def put(self, key: str, model: str, reply: CachedReply) -> None:
+        self._conn().execute(
+            "INSERT OR REPLACE INTO cache VALUES (?, ?, ?, ?, ?, ?, ?)",
+            (key, model, reply.text, reply.prompt_tokens, reply.completion_tokens, reply.cost_usd, time.time()),
+        )
+
+    # -- call log -------------------------------------------------------------
+    def log_call(self, *, run_id: str | None, model: str, params: dict, messages: list, response: str | None,
+                 prompt_tokens: int, completion_tokens: int, cost_usd: float | None, latency_s: float,
+                 cached: bool, cache_key: str | None, error: str | None, attempts: int) -> None:
+        self._conn().execute(
+            "INSERT INTO calls (at, run_id, model, params, messages, response, prompt_tokens, completion_tokens,"
+            " cost_usd, latency_s, cached, cache_key, error, attempts) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+            (time.time(), run_id, model, json.dumps(params, sort_keys=True), json.dumps(messages), response,
+             prompt_tokens, completion_tokens, cost_usd, latency_s, int(cached), cache_key, error, attempts),
+        )
+
+    def calls(self, limit: int = 20, run_id: str | None = None, model: str | None = None) -> list[CallRow]:
+        where, args = [], []
+        if run_id:
+            where.append("run_id = ?")
+            args.append(run_id)
+        if model:
+            where.append("model = ?")
+            args.append(model)
+        sql = ("SELECT id, at, run_id, model, params, messages, response, prompt_tokens, completion_tokens, cost_usd,"
+               " latency_s, cached, cache_key, error, attempts FROM calls")
+        if where:
+            sql += " WHERE " + " AND ".join(where)
+        sql += " ORDER BY id DESC LIMIT ?"
+        rows = self._conn().execute(sql, (*args, limit)).fetchall()
+        return [CallRow(r[0], r[1], r[2], r[3], json.loads(r[4]), json.loads(r[5]), r[6], r[7], r[8], r[9], r[10],
+                        bool(r[11]), r[12], r[13], r[14]) for r in rows]
+
+    def stats(self, run_id: str | None = None) -> list[dict]:
+        """Per model: calls, cache hits, errors, tokens and cost (cost is None if any call's is unknown)."""
+        sql = ("SELECT model, COUNT(*), SUM(cached), SUM(error IS NOT NULL), SUM(prompt_tokens), SUM(completion_tokens),"
+               " SUM(cost_usd), SUM(cost_usd IS NULL AND cached = 0 AND error IS NULL), SUM(latency_s) FROM calls")
+        args: tuple = ()
+        if run_id:
+            sql += " WHERE run_id = ?"
+            args = (run_id,)
+        sql += " GROUP BY model ORDER BY model"
+        out = []
+        for model, n, hits, errors, prompt, completion, cost, unknown, latency in self._conn().execute(sql, args):
+            out.append({"model": model, "calls": n, "cache_hits": hits or 0, "errors": errors or 0,
+                        "prompt_tokens": prompt or 0, "completion_tokens": completion or 0,
+                        "cost_usd": None if unknown else (cost or 0.0), "latency_s": latency or 0.0})
+        return out
