@@ -22,3 +22,26 @@ MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="Decision limi
 Model = Annotated[str | None, typer.Option("--model", "-m", help="Model for LLM planners (a litellm model string).")]
 Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and write), off, or only (never call a model).")]
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
+Temperature = Annotated[float | None, typer.Option("--temperature", "-t", help="Sampling temperature for LLM planners (default 0.7).")]
+Render = Annotated[str | None, typer.Option("--render", help="State text: 'text' (deterministic, default) or 'llm' (the model writes it).")]
+PlannerOption = Annotated[
+    list[str] | None,
+    typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, parse=paper)."),
+]
+
+
+def planner_options(pairs: list[str] | None, temperature: float | None = None, render: str | None = None) -> dict:
+    """``["k=3", "parse=paper"]`` -> ``{"k": "3", "parse": "paper"}``; bad pairs are usage errors."""
+    from qplan.core.errors import UsageError
+
+    out: dict[str, object] = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"planner option {pair!r} is not KEY=VALUE")
+        out[key.strip()] = value.strip()
+    if temperature is not None:
+        out["temperature"] = temperature
+    if render is not None:
+        out["render"] = render
+    return out

@@ -23,6 +23,11 @@ def solve(
     accounting: opt.Accounting = "unique",
     max_steps: opt.MaxSteps = 20,
     model: opt.Model = None,
+    cache: opt.Cache = "on",
+    api_base: opt.ApiBase = None,
+    temperature: opt.Temperature = None,
+    render: opt.Render = None,
+    option: opt.PlannerOption = None,
     trace: Annotated[Path | None, typer.Option("--trace", help="Write the full trace as JSON to this file.")] = None,
     json_out: opt.Json = False,
 ) -> None:
@@ -37,14 +42,18 @@ def solve(
 
     if accounting not in POLICIES:
         raise UsageError(f"unknown accounting policy {accounting!r}; choose from {', '.join(POLICIES)}")
-    registry.spec(planner)  # an unknown name fails before any file is read
+    spec = registry.spec(planner)  # an unknown name fails before any file is read
+    if spec.needs_model and not model:
+        raise UsageError(f"planner {spec.name} needs a model: pass --model (local/gemma3-270m works offline)")
     loaded = load_problem(problem, domain)
     console = Console()
     live = None
     if not json_out and console.is_terminal:
         console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
-    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model)
+    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
+                             cache=cache, api_base=api_base,
+                             planner_options=opt.planner_options(option, temperature, render))
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 
     if trace is not None:
@@ -66,3 +75,4 @@ def solve(
         if result.status == "budget_exhausted" and not result.error:
             reason = f"budget exhausted: {result.wmq} queries against a budget of {result.budget}"
         raise fail(f"not solved: {reason}", 1)
+    # The run result is on stdout; a solved run exits 0.

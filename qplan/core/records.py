@@ -55,6 +55,8 @@ class LLMCallEvent(Record):
     kind: Literal["llm"] = "llm"
     model: str
     purpose: str = ""
+    step: int | None = None
+    attempt: int = 0  # 0 for the first ask of a decision, 1.. for format re-prompts
     messages: list[dict[str, str]] = Field(default_factory=list)
     text: str = ""
     prompt_tokens: int = 0
@@ -72,7 +74,24 @@ class NoteEvent(Record):
     data: dict[str, object] = Field(default_factory=dict)
 
 
-Event = Annotated[QueryEvent | LLMCallEvent | NoteEvent, Field(discriminator="kind")]
+class StepEvent(Record):
+    """One decision of a planner: what it proposed, what the world made of it.
+
+    For Boomerang ``proposal`` is the whole action sequence and ``failed_index`` the first
+    action the world refused; search planners record the actions proposed for one state.
+    """
+
+    kind: Literal["step"] = "step"
+    index: int
+    proposal: list[str] = Field(default_factory=list)
+    executed: list[str] = Field(default_factory=list)
+    failed_index: int | None = None
+    feedback: str | None = None
+    reached_goal: bool = False
+    data: dict[str, object] = Field(default_factory=dict)
+
+
+Event = Annotated[QueryEvent | LLMCallEvent | NoteEvent | StepEvent, Field(discriminator="kind")]
 
 
 class Trace(Record):
@@ -85,6 +104,8 @@ class Trace(Record):
     problem: str = ""
     domain: str = ""
     planner: str = ""
+    model: str | None = None
+    run_id: str | None = None
     accounting: str = "unique"
     budget: int | None = None
     states: list[list[str]] = Field(default_factory=list)
@@ -125,6 +146,9 @@ class RunResult(Record):
     seed: int = 0
     accounting: str = "unique"
     error: str | None = None
+    failure_mode: str | None = None  # e.g. invalid_action, goal_not_reached, unparseable, cycle
+    steps: int = 0
+    format_retries: int = 0
     search_stats: SearchStats | None = None
     invalid_queries: int = 0
     repeated_queries: int = 0

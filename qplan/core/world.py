@@ -32,6 +32,10 @@ class WorldModel(Protocol):
         """A sorted list of facts describing the state, for traces and hashing."""
         ...
 
+    def goal_facts(self) -> list[str]:
+        """Every fact the goal asks for."""
+        ...
+
     def unmet_goals(self, state: State) -> list[str]:
         """Goal facts that do not hold in the state."""
         ...
@@ -42,4 +46,8 @@ class WorldModel(Protocol):
 
     def describe_goal(self) -> str:
         """Deterministic natural-language description of the goal."""
+        ...
+
+    def describe_domain(self, variant: str = "") -> str:
+        """What the world is and how actions are written, for a model's prompt."""
         ...

@@ -8,6 +8,7 @@ sentence per fact. Sentences are sorted, so the same state always reads the same
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from pathlib import Path
 
 from qplan.domains.actions import atom_text
 from qplan.domains.pddl.task import Atom, Domain, Problem
@@ -150,3 +151,21 @@ class Renderer:
 
     def goal(self) -> str:
         return _sentences(self._fn(sorted(self.problem.goal), self.problem, True))
+
+
+DESCRIPTIONS = Path(__file__).parent / "descriptions"
+
+
+def domain_description(style: str, domain: Domain, variant: str = "") -> str:
+    """The shipped description of a known domain, or one built from the action schemas."""
+    for name in ([f"{style}_{variant}"] if variant else []) + [style]:
+        path = DESCRIPTIONS / f"{name}.txt"
+        if path.is_file():
+            return path.read_text().strip()
+    lines = [f"PDDL domain {domain.name}. The task is to reach a state where every goal fact holds.", "",
+             "Actions (write them exactly in this form):"]
+    for schema in sorted(domain.schemas.values(), key=lambda s: s.name):
+        params = ",".join(v.lstrip("?") for v, _ in schema.params)
+        needs = ", ".join(atom_text(a).replace("?", "") for a in schema.pre) or "nothing"
+        lines.append(f"- {schema.name}({params}): requires {needs}")
+    return "\n".join(lines)

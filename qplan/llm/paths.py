@@ -19,3 +19,19 @@ def qplan_home() -> Path:
 
 def store_path() -> Path:
     return qplan_home() / "llm.sqlite3"
+
+
+def model_cache() -> Path:
+    """Where model weights are assembled: ``$QPLAN_MODEL_CACHE``, else the user cache directory.
+
+    Kept apart from ``QPLAN_HOME`` so that a fresh home (every test has one) does not write
+    another copy of the weights.
+    """
+    explicit = os.environ.get("QPLAN_MODEL_CACHE")
+    if explicit:
+        path = Path(explicit)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        path = Path(base) / "qplan" / "models"
+    path.mkdir(parents=True, exist_ok=True)
+    return path

@@ -21,6 +21,7 @@ class PlanningTask:
     seed: int = 0
     max_steps: int = 20
     model: str | None = None
+    llm: object | None = None  # qplan.llm.client.LLMClient for planners that need a model
     rng: random.Random = field(default_factory=random.Random)
 
 
@@ -38,6 +39,8 @@ class Outcome:
     external_wmq: int | None = None
     search_stats: SearchStats | None = None
     error: str | None = None
+    failure_mode: str | None = None
+    steps: int = 0
 
 
 class Planner(ABC):

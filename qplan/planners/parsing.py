@@ -39,18 +39,20 @@ def find_actions(segment: str, known_names: Collection[str] = ()) -> list[str]:
 
     Call forms ``stack(a,b)`` and IPC forms ``(stack a b)`` are picked out of any prose;
     only when there are none are comma- or line-separated bare words (``stack a b``) used.
-    With ``known_names``, pieces naming no known action are dropped if any piece does.
+    With ``known_names``, bare words must start with a known action name, and pieces naming
+    no known action are dropped if any piece does (a lone ``fly(a)`` is kept, to be refused).
     """
     segment = _clean(segment)
+    known = {n.lower() for n in known_names}
     found = [m.group(0).strip() for m in re.finditer(f"{_CALL.pattern}|{_IPC.pattern}", segment)]
     if not found:
         for raw_line in re.split(r"[\n;]|->|→", segment):
             for piece in raw_line.split(","):
                 piece = _LIST_MARK.sub("", piece).strip().rstrip(".").strip()
-                if piece and _BARE.match(piece):
+                # Bare words are an action only when they start with an action's name.
+                if piece and _BARE.match(piece) and (not known or _name(piece) in known):
                     found.append(piece)
-    if known_names:
-        known = {n.lower() for n in known_names}
+    if known:
         named = [a for a in found if _name(a) in known]
         if named:
             found = named

@@ -41,7 +41,31 @@ def _classical(search: str, heuristic: str, name: str | None = None) -> PlannerS
     )
 
 
+def _llm(name: str, module: str, cls: str, family: str, description: str, **options: object) -> PlannerSpec:
+    return PlannerSpec(name=name, module=f"qplan.planners.{module}", cls=cls, needs_model=True, family=family,
+                       description=description, options=options)
+
+
 PLANNERS: dict[str, PlannerSpec] = {
+    "boomerang": _llm("boomerang", "boomerang", "Boomerang", "generative",
+                      "the model proposes whole plans from the start; failures come back as feedback"),
+    "toi-bfs": _llm("toi-bfs", "toi", "ToIBFS", "heuristic",
+                    "Tree of Interaction, beam search: the model proposes k actions and rates states", k=2, beam=2),
+    "toi-dfs": _llm("toi-dfs", "toi", "ToIDFS", "heuristic",
+                    "Tree of Interaction, depth-first: children rated below the threshold are pruned",
+                    k=2, threshold="maybe"),
+    "react": _llm("react", "react", "ReAct", "interactive", "one action at a time from the current state"),
+    "react-select": _llm("react-select", "react", "ReActSelect", "interactive",
+                         "one action at a time from any visited state the model chooses"),
+    "reflexion": _llm("reflexion", "react", "Reflexion", "interactive",
+                      "ReAct that reflects and restarts from the start when it cycles"),
+    "io": _llm("io", "io", "InputOutput", "non-interactive", "one call writes the whole plan"),
+    "io-p": _llm("io-p", "io", "InputOutput", "non-interactive",
+                 "I/O with action descriptions reworded for block-on-block moves"),
+    "io-cot": _llm("io-cot", "io", "InputOutput", "non-interactive",
+                   "I/O with step-by-step state tracking"),
+    "io-cot-p": _llm("io-cot-p", "io", "InputOutput", "non-interactive",
+                     "I/O+CoT with reworded actions and the goal repeated after every step"),
     "classical": _classical("gbfs", "lmcut", name="classical"),
     "classical:astar-lmcut": _classical("astar", "lmcut"),
     "classical:astar-ff": _classical("astar", "ff"),
@@ -65,7 +89,8 @@ def spec(name: str) -> PlannerSpec:
     return PLANNERS[key]
 
 
-def create(name: str) -> Planner:
+def create(name: str, options: dict[str, object] | None = None) -> Planner:
+    """Build the planner; ``options`` override the registry's defaults for this run."""
     found = spec(name)
     module = importlib.import_module(found.module)
-    return getattr(module, found.cls)(found.name, **found.options)
+    return getattr(module, found.cls)(found.name, **{**found.options, **(options or {})})

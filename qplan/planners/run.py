@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import random
 import time
+import uuid
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import qplan
 from qplan.core.errors import BudgetExhausted, QplanError, UsageError
@@ -23,6 +24,10 @@ class RunOptions:
     accounting: str = "unique"
     max_steps: int = 20
     model: str | None = None
+    cache: str = "on"
+    api_base: str | None = None
+    planner_options: dict[str, object] = field(default_factory=dict)
+    llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
 
 
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
@@ -36,23 +41,33 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     spec = registry.spec(planner_name)
     if spec.needs_model and not options.model:
         raise UsageError(f"planner {spec.name} needs a model: pass --model")
-    planner = registry.create(spec.name)
-    trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name)
+    planner = registry.create(spec.name, options.planner_options)
+    run_id = uuid.uuid4().hex[:12]
+    trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,
+                  model=options.model if spec.needs_model else None, run_id=run_id)
     oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
     if listener:
         oracle.subscribe(listener)
+    llm = None
+    if spec.needs_model:
+        from qplan.llm.client import LLMClient, LLMSettings
+
+        llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
+                        run_id=run_id)
     task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
-                        model=options.model, rng=random.Random(options.seed))
+                        model=options.model if spec.needs_model else None, llm=llm,
+                        rng=random.Random(options.seed))
 
     started = time.perf_counter()
     try:
         outcome = planner.solve(task)
     except BudgetExhausted as exc:
-        outcome = Outcome(status="budget_exhausted", error=str(exc))
+        outcome = Outcome(status="budget_exhausted", error=str(exc), failure_mode="budget_exhausted",
+                          steps=getattr(planner, "step_index", 0) + 1)
     except UsageError:
         raise
     except QplanError as exc:
-        outcome = Outcome(status="error", error=str(exc))
+        outcome = Outcome(status="error", error=str(exc), failure_mode="error")
     wall = time.perf_counter() - started
 
     wmq = oracle.wmq if outcome.external_wmq is None else outcome.external_wmq
@@ -92,6 +107,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         seed=options.seed,
         accounting=options.accounting,
         error=outcome.error,
+        failure_mode=outcome.failure_mode if not success else None,
+        steps=outcome.steps,
+        format_retries=int(getattr(planner, "format_retries", 0)),
         search_stats=outcome.search_stats,
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,

@@ -24,7 +24,7 @@ from qplan.domains.pddl.task import (
     load_domain,
     load_problem,
 )
-from qplan.domains.render import Renderer
+from qplan.domains.render import Renderer, domain_description
 
 PDDLState = frozenset[Atom]
 
@@ -64,6 +64,9 @@ class PDDLWorld:
 
     def is_goal(self, state: PDDLState) -> bool:
         return self._goal <= state
+
+    def goal_facts(self) -> list[str]:
+        return [atom_text(a) for a in self.problem.goal]
 
     def unmet_goals(self, state: PDDLState) -> list[str]:
         return [atom_text(a) for a in self.problem.goal if a not in state]
@@ -109,6 +112,25 @@ class PDDLWorld:
 
     def describe_goal(self) -> str:
         return self._renderer.goal()
+
+    def describe_domain(self, variant: str = "") -> str:
+        """What the domain is and how its actions are written, for a model's prompt.
+
+        ``variant="p"`` asks for the paper's reworded action descriptions where a domain has them.
+        """
+        return domain_description(self._renderer.style, self.domain, variant)
+
+    def action_names(self) -> list[str]:
+        return sorted(self._schemas)
+
+    def paper_action_form(self, action: str) -> str:
+        """pddlgym's spelling of an action, ``unstack(a:default,b:default)``, as the paper's prompts used."""
+        name, args = split_action(action)
+        typed = [f"{a}:{self._gym_type(self._objects.get(a, 'object'))}" for a in args]
+        return f"{name}({','.join(typed)})"
+
+    def _gym_type(self, typ: str) -> str:
+        return "default" if not self.domain.typed or typ == "object" else typ
 
     # -- helpers ---------------------------------------------------------------
     @cached_property

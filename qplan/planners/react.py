@@ -1,0 +1,175 @@
+"""One action at a time: ReAct, ReAct-Select and Reflexion.
+
+``react`` acts from the current state with the whole history (thought, action, observation)
+in the conversation; a refused action comes back as feedback and costs no WMQ.
+``react-select`` chooses both a visited state (by number) and an action from it.
+``reflexion`` is ReAct that, when it comes back to a state it already visited in the current
+attempt, writes a lesson on the failure and starts over from the start with its lessons in
+the prompt. Every model answer counts as one decision of ``--max-steps``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Hashable
+
+from qplan.planners.base import Outcome, PlanningTask
+from qplan.planners.llm_base import LLMPlanner, Unparseable
+from qplan.planners.parsing import marked_text, parse_action_list, parse_state_id
+from qplan.planners.prompts import render
+
+ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
+
+
+class ReAct(LLMPlanner):
+    reflect = False
+
+    def solve(self, task: PlanningTask) -> Outcome:
+        self.start(task)
+        start = self.oracle.initial_state
+        lessons: list[str] = []
+        messages = self.fresh_conversation(lessons)
+        state, path, visited = start, [], {start}
+        feedback = ""
+        for step in range(task.max_steps):
+            self.step_index = step
+            if self.oracle.is_goal(state):
+                return Outcome(status="solved", plan=path, steps=step)
+            messages = messages + [{"role": "user", "content": self.observation(state, feedback)}]
+            try:
+                action, _, messages = self.ask(
+                    messages, lambda t: parse_action_list(t, ("Action",), self.world.action_names())[0],
+                    "act", ACTION_FORMAT)
+            except Unparseable as exc:
+                messages = messages + [{"role": "assistant", "content": exc.reply}]
+                feedback = f"Observation: no action could be read from your answer ({exc}).\n"
+                self.record_step(feedback=feedback.strip(), data={"unparseable": True})
+                continue
+            answer = self.oracle.query(state, action)
+            if not answer.ok:
+                feedback = f"Observation: {answer.action} was refused: {answer.error}.\n"
+                self.record_step(proposal=[action], failed_index=0, feedback=feedback.strip())
+                continue
+            state = answer.next_state
+            path.append(answer.action)
+            self.record_step(proposal=[action], executed=[answer.action], reached_goal=self.oracle.is_goal(state))
+            if self.oracle.is_goal(state):
+                return Outcome(status="solved", plan=path, steps=step + 1)
+            if self.reflect and state in visited:
+                lessons.append(self.reflection(messages))
+                self.record_step(feedback="cycle: reset to the start", data={"lesson": lessons[-1]})
+                messages = self.fresh_conversation(lessons)
+                state, path, visited, feedback = start, [], {start}, ""
+                continue
+            visited.add(state)
+            feedback = f"Observation: {answer.action} was carried out.\n"
+        return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
+                       error=f"the goal was not reached within {task.max_steps} decisions")
+
+    def fresh_conversation(self, lessons: list[str]) -> list[dict[str, str]]:
+        system = render("react_system", domain=self.domain_text())
+        if lessons:
+            system += "\n\n" + render("reflexion_lessons", lessons="\n".join(f"- {x}" for x in lessons))
+        return [{"role": "system", "content": system}]
+
+    def observation(self, state: Hashable, feedback: str) -> str:
+        return render("react_step", feedback=feedback, state=self.state_text(state),
+                      valid=self.bullet(self.oracle.valid_actions(state)), goal=self.goal_text())
+
+    def reflection(self, messages: list[dict[str, str]]) -> str:
+        conversation = messages + [{"role": "user", "content": render("reflexion_reflect")}]
+        try:
+            lesson, _, _ = self.ask(conversation, _lesson, "reflect", "end with a line 'Reflection: <lesson>'")
+        except Unparseable as exc:
+            lesson = " ".join(exc.reply.split())[:400]
+        return lesson
+
+
+def _lesson(text: str) -> str:
+    from qplan.planners.parsing import ParseError
+
+    found = marked_text(text, ("Reflection", "Lesson"), lambda s: bool(s.strip()))
+    if not found:
+        raise ParseError("no line starting with 'Reflection:'")
+    return " ".join(found.split())
+
+
+class Reflexion(ReAct):
+    reflect = True
+
+
+class ReActSelect(LLMPlanner):
+    def solve(self, task: PlanningTask) -> Outcome:
+        self.start(task)
+        start = self.oracle.initial_state
+        states: list[Hashable] = [start]
+        edges: dict[Hashable, list[tuple[str, Hashable]]] = {start: []}
+        messages = [{"role": "system", "content": render("react_select_system", domain=self.domain_text())}]
+        feedback = ""
+        for step in range(task.max_steps):
+            self.step_index = step
+            messages = messages + [{"role": "user", "content": self.observation(states, feedback)}]
+            try:
+                (sid, action), _, messages = self.ask(messages, self._choice, "select",
+                                                      "end with the lines 'State: <number>' and 'Action: <action>'")
+            except Unparseable as exc:
+                messages = messages + [{"role": "assistant", "content": exc.reply}]
+                feedback = f"Observation: no state and action could be read from your answer ({exc}).\n"
+                self.record_step(feedback=feedback.strip(), data={"unparseable": True})
+                continue
+            if not 0 <= sid < len(states):
+                feedback = f"Observation: there is no visited state {sid}; choose one of 0 to {len(states) - 1}.\n"
+                self.record_step(proposal=[action], failed_index=0, feedback=feedback.strip(), data={"state": sid})
+                continue
+            origin = states[sid]
+            answer = self.oracle.query(origin, action)
+            if not answer.ok:
+                feedback = f"Observation: from state {sid}, {answer.action} was refused: {answer.error}.\n"
+                self.record_step(proposal=[action], failed_index=0, feedback=feedback.strip(), data={"state": sid})
+                continue
+            child = answer.next_state
+            edges[origin].append((answer.action, child))
+            if child not in edges:
+                edges[child] = []
+                states.append(child)
+            number = states.index(child)
+            reached = self.oracle.is_goal(child)
+            self.record_step(proposal=[action], executed=[answer.action], reached_goal=reached,
+                             data={"state": sid, "new_state": number})
+            if reached:
+                return Outcome(status="solved", plan=shortest_path(edges, start, child), steps=step + 1)
+            feedback = f"Observation: from state {sid}, {answer.action} led to state {number}.\n"
+        return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
+                       error=f"the goal was not reached within {task.max_steps} decisions")
+
+    def _choice(self, text: str) -> tuple[int, str]:
+        sid = parse_state_id(text)
+        action = parse_action_list(text, ("Action",), self.world.action_names())[0]
+        return sid, action
+
+    def observation(self, states: list[Hashable], feedback: str) -> str:
+        blocks = []
+        for number, state in enumerate(states):
+            text = "\n".join("    " + line for line in self.state_text(state).splitlines())
+            valid = ", ".join(self.oracle.valid_actions(state)) or "none"
+            blocks.append(f"[{number}]\n{text}\n    Valid Actions: {valid}")
+        return render("react_select_step", feedback=feedback, states="\n".join(blocks), goal=self.goal_text())
+
+
+def shortest_path(edges: dict[Hashable, list[tuple[str, Hashable]]], start: Hashable, goal: Hashable) -> list[str]:
+    """Fewest actions from start to goal over the transitions explored so far."""
+    parent: dict[Hashable, tuple[Hashable, str] | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        state = queue.popleft()
+        if state == goal:
+            break
+        for action, child in edges.get(state, []):
+            if child not in parent:
+                parent[child] = (state, action)
+                queue.append(child)
+    plan, state = [], goal
+    while parent[state] is not None:
+        state, action = parent[state]
+        plan.append(action)
+    return plan[::-1]
