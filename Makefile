@@ -17,36 +17,28 @@ $(STAMP): pyproject.toml
 test: install
 	$(BIN)/python -m pytest -q
 
-# Solve shipped problems offline: the bundled local model with Boomerang and ToI-DFS, then the
-# classical default. A run that is not a success exits 1 and is reported; anything else
-# (a usage error, a crash) stops the demo. The 270M local model plans poorly: the point is
-# the pipeline, the counts and the trace, not its success rate.
+# The main job, offline: bench three shipped problems with the bundled local model (Boomerang,
+# ToI-DFS) and the classical default, then report tables, figures and an HTML page. The 270M
+# local model plans poorly: the point is the pipeline, the counts and the traces. Rerunning
+# resumes (nothing left to run) and answers from the demo's own LLM cache.
 DEMO_PROBLEMS := domains/blocksworld/problems/p001.pddl domains/grippers/problems/p001.pddl \
 	domains/logistics/problems/p001.pddl
 DEMO_OUT := demo-out
-# The demo keeps its own LLM cache and call log, so a second run replays from the cache.
 demo: export QPLAN_HOME = $(CURDIR)/$(DEMO_OUT)/home
 demo: install
-	@mkdir -p $(DEMO_OUT)
-	$(BIN)/qplan planners
-	@for planner in boomerang toi-dfs classical; do \
-	  for problem in $(DEMO_PROBLEMS); do \
-	    name=$$(basename $$(dirname $$(dirname $$problem)))-$$(basename $$problem .pddl)-$$(echo $$planner | tr ':' '_'); \
-	    echo "== $$planner on $$problem"; \
-	    $(BIN)/qplan solve $$problem --planner $$planner --model local/gemma3-270m --budget 20 \
-	      --max-steps 3 -o max_tokens=200 -o format_retries=1 --trace $(DEMO_OUT)/$$name.trace.json \
-	      --json > $(DEMO_OUT)/$$name.json; rc=$$?; \
-	    if [ $$rc -gt 1 ]; then exit $$rc; fi; \
-	    $(BIN)/python -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"   {r['status']:<16} success={r['success']} wmq={r['wmq']}/{r['budget']} plan={r['plan_length']} (optimal {r['optimal_length']}) llm_calls={r['llm_calls']} tokens={r['prompt_tokens']}+{r['completion_tokens']}\")" $(DEMO_OUT)/$$name.json; \
-	  done; \
-	done
+	$(BIN)/qplan bench $(DEMO_PROBLEMS) --planner boomerang,toi-dfs,classical --model local/gemma3-270m \
+	  --budget 20 --max-steps 3 -o max_tokens=200 -o format_retries=1 --out $(DEMO_OUT)/run
+	$(BIN)/qplan report $(DEMO_OUT)/run --format markdown --reference paper \
+	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
 	$(BIN)/qplan llm stats
-	@echo "results and traces in $(DEMO_OUT)/"
+	@echo "results, traces, figures and report.html in $(DEMO_OUT)/"
 
 bench: install
 	cd benchmarks && ../$(BIN)/python help_time.py
 	cd benchmarks && ../$(BIN)/python oracle_overhead.py
 	cd benchmarks && ../$(BIN)/python llm_client.py
+	cd benchmarks && ../$(BIN)/python bench_throughput.py
+	cd benchmarks && ../$(BIN)/python report_scale.py
 	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
 

@@ -5,8 +5,11 @@ from __future__ import annotations
 import typer
 
 from qplan.cli import llm
+from qplan.cli.bench import bench
 from qplan.cli.generate import generate
 from qplan.cli.planners import planners
+from qplan.cli.replay import replay
+from qplan.cli.report import report
 from qplan.cli.solve import solve
 from qplan.cli.validate import validate
 
@@ -22,6 +25,9 @@ app.command("solve")(solve)
 app.command("validate")(validate)
 app.command("generate")(generate)
 app.command("planners")(planners)
+app.command("bench")(bench)
+app.command("replay")(replay)
+app.command("report")(report)
 app.add_typer(llm.app, name="llm")
 
 

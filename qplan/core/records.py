@@ -108,6 +108,7 @@ class Trace(Record):
     run_id: str | None = None
     accounting: str = "unique"
     budget: int | None = None
+    config: dict[str, object] = Field(default_factory=dict)  # what is needed to run it again
     states: list[list[str]] = Field(default_factory=list)
     events: list[Event] = Field(default_factory=list)
 
@@ -128,6 +129,7 @@ class RunResult(Record):
     """The outcome of one planner on one problem with one seed."""
 
     problem: str
+    problem_path: str | None = None
     domain: str
     planner: str
     model: str | None = None

@@ -29,7 +29,8 @@ class Request:
 class ScriptedModel:
     name: str
     latency_s: float = 0.0
-    default: str | None = None  # answer when the queue is empty (None: that is an error)
+    default: Reply | None = None  # answer when the queue is empty (None: that is an error)
+    cost_per_call: float | None = None  # a made-up price, to test spending limits
     queue: deque = field(default_factory=deque)
     history: list[Request] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
@@ -54,7 +55,13 @@ class ScriptedModel:
             raise LLMError(f"fake model {self.name} has no reply queued")
         if isinstance(reply, BaseException):
             raise reply
-        return reply(messages) if callable(reply) else reply
+        if not callable(reply):
+            return reply
+        try:
+            return reply(messages)
+        except Exception as exc:
+            # A broken reply function is a bug in the test, not a transient error to retry.
+            raise LLMError(f"fake model {self.name}: reply function failed: {exc!r}") from exc
 
 
 _models: dict[str, ScriptedModel] = {}

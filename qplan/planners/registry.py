@@ -21,6 +21,9 @@ class PlannerSpec:
     description: str
     options: dict[str, object] = field(default_factory=dict)
     pddl_only: bool = False
+    # True for a planner that changes what it does with the budget left; its success at a
+    # smaller budget cannot be read off a run at a larger one.
+    budget_aware: bool = False
 
 
 _SEARCH_WORDS = {"astar": "A*", "wastar": "weighted A* (w=3)", "gbfs": "greedy best-first"}

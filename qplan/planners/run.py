@@ -30,6 +30,29 @@ class RunOptions:
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
 
 
+def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
+    """Everything ``qplan replay --rerun`` needs to execute this run again."""
+    return {
+        "problem_path": str(problem.problem_path),
+        "domain_path": str(problem.domain_path) if problem.domain_path else None,
+        "planner": planner,
+        "budget": options.budget,
+        "seed": options.seed,
+        "accounting": options.accounting,
+        "max_steps": options.max_steps,
+        "model": options.model,
+        "api_base": options.api_base,
+        "planner_options": dict(options.planner_options),
+    }
+
+
+def options_from_config(config: dict[str, object], cache: str = "only") -> RunOptions:
+    return RunOptions(budget=config.get("budget"), seed=int(config.get("seed", 0)),
+                      accounting=str(config.get("accounting", "unique")), max_steps=int(config.get("max_steps", 20)),
+                      model=config.get("model"), cache=cache, api_base=config.get("api_base"),
+                      planner_options=dict(config.get("planner_options") or {}))
+
+
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
                 listener: Callable[[Event], None] | None = None) -> tuple[RunResult, Trace]:
     """Solve ``problem`` with the named planner.
@@ -44,7 +67,8 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     planner = registry.create(spec.name, options.planner_options)
     run_id = uuid.uuid4().hex[:12]
     trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,
-                  model=options.model if spec.needs_model else None, run_id=run_id)
+                  model=options.model if spec.needs_model else None, run_id=run_id,
+                  config=run_config(problem, spec.name, options))
     oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
     if listener:
         oracle.subscribe(listener)
@@ -89,6 +113,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     costs = [e.cost_usd for e in calls]
     result = RunResult(
         problem=problem.key,
+        problem_path=str(problem.problem_path),
         domain=problem.domain_name,
         planner=spec.name,
         model=options.model if spec.needs_model else None,
@@ -115,4 +140,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
     )
+    # The trace keeps the outcome too, so a replay can compare against it.
+    trace.config["plan"] = list(result.plan)
+    trace.config["status"] = result.status
     return result, trace

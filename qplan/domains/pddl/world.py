@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import contextlib
 import io
+import sys
+import threading
 import warnings
 from collections.abc import Sequence
 from functools import cached_property
@@ -29,13 +31,24 @@ from qplan.domains.render import Renderer, domain_description
 PDDLState = frozenset[Atom]
 
 
+_import_lock = threading.Lock()
+
+
 def import_pddlgym():
-    """Import pddlgym quietly (it prints a gym deprecation banner on import)."""
-    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
-        warnings.simplefilter("ignore")
-        import pddlgym.core
-        import pddlgym.parser
-        import pddlgym.structs
+    """Import pddlgym quietly: gym prints a deprecation banner to stderr on import.
+
+    The banner is silenced only when importing from the main thread: swapping
+    ``sys.stderr`` is process-wide, and another thread's output must not vanish with it.
+    The bench imports pddlgym in its main thread before starting workers.
+    """
+    with _import_lock:
+        quiet = threading.current_thread() is threading.main_thread() and "pddlgym.core" not in sys.modules
+        with warnings.catch_warnings(), (contextlib.redirect_stderr(io.StringIO()) if quiet
+                                         else contextlib.nullcontext()):
+            warnings.simplefilter("ignore")
+            import pddlgym.core
+            import pddlgym.parser
+            import pddlgym.structs
     return pddlgym
 
 
@@ -149,7 +162,7 @@ class PDDLWorld:
     def _gym(self):
         pddlgym = import_pddlgym()
         try:
-            with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):
+            with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 dom = pddlgym.parser.PDDLDomainParser(
                     self.domain.path, expect_action_preds=False, operators_as_actions=True

@@ -1,0 +1,1 @@
+"""Benchmarking: the runner (parallel, resumable JSONL), metrics, report tables and plots."""

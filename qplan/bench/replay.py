@@ -1,0 +1,97 @@
+"""Reading a saved trace back, and running it again from the cache to check it reproduces."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from qplan.core.errors import InputFileError, UsageError
+from qplan.core.records import LLMCallEvent, QueryEvent, RunResult, Trace
+
+
+def load_trace(path: str | Path) -> Trace:
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(f"trace file not found: {p}")
+    try:
+        return Trace.model_validate_json(p.read_text())
+    except (ValidationError, ValueError) as exc:
+        first = str(exc).splitlines()
+        raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
+
+
+def query_signature(trace: Trace) -> list[tuple]:
+    """Queries as (state facts, action, next state facts or error, cached, charged)."""
+    out = []
+    for event in trace.queries():
+        q, r = event.query, event.response
+        outcome = tuple(trace.states[r.next_state_id]) if r.next_state_id is not None else ("error", r.error)
+        out.append((tuple(trace.states[q.state_id]), q.action, outcome, r.cached, r.charged))
+    return out
+
+
+def summary(trace: Trace) -> dict:
+    calls = [e for e in trace.events if isinstance(e, LLMCallEvent)]
+    queries = [e for e in trace.events if isinstance(e, QueryEvent)]
+    return {
+        "llm_calls": len(calls),
+        "prompt_tokens": sum(c.prompt_tokens for c in calls),
+        "completion_tokens": sum(c.completion_tokens for c in calls),
+        "wmq": queries[-1].wmq_after if queries else 0,
+        "queries": len(queries),
+        "replies": [c.text for c in calls],
+    }
+
+
+@dataclass
+class RerunCheck:
+    result: RunResult
+    differences: list[str]
+
+    @property
+    def reproduced(self) -> bool:
+        return not self.differences
+
+
+def rerun(trace: Trace) -> RerunCheck:
+    """Execute the trace's run again with ``--cache only`` and list every difference."""
+    from qplan.domains.load import load_problem
+    from qplan.planners.run import options_from_config, run_planner
+
+    config = trace.config
+    if not config.get("problem_path"):
+        raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
+    problem = load_problem(config["problem_path"], config.get("domain_path"))
+    result, again = run_planner(problem, str(config["planner"]), options_from_config(config, cache="only"))
+    differences = []
+    old, new = query_signature(trace), query_signature(again)
+    for index, (a, b) in enumerate(zip(old, new, strict=False)):
+        if a != b:
+            differences.append(f"query {index + 1} differs: recorded {a[1]} -> {_outcome(a)}, rerun {b[1]} -> {_outcome(b)}")
+            break
+    if len(old) != len(new):
+        differences.append(f"recorded {len(old)} queries, rerun made {len(new)}")
+    before, after = summary(trace), summary(again)
+    for name in ("wmq", "llm_calls", "prompt_tokens", "completion_tokens"):
+        if before[name] != after[name]:
+            differences.append(f"{name}: recorded {before[name]}, rerun {after[name]}")
+    if before["replies"] != after["replies"]:
+        differences.append("the model's replies differ from the recorded ones")
+    recorded_plan = _plan(trace)
+    if recorded_plan is not None and recorded_plan != result.plan:
+        differences.append(f"plan: recorded {recorded_plan}, rerun {result.plan}")
+    if result.status == "error" and result.error:
+        differences.append(f"the rerun ended with an error: {result.error}")
+    return RerunCheck(result, differences)
+
+
+def _outcome(sig: tuple) -> str:
+    outcome = sig[2]
+    return f"error ({outcome[1]})" if outcome and outcome[0] == "error" else "a state"
+
+
+def _plan(trace: Trace) -> list[str] | None:
+    plan = trace.config.get("plan")
+    return list(plan) if isinstance(plan, list) else None

@@ -1,0 +1,105 @@
+"""``results.jsonl``: one run result per line, appended and flushed as each run ends.
+
+A process killed mid-write can leave a partial last line. Reading skips it; before appending,
+the file is cut back to its last complete line, so it never breaks a later read.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from qplan.core.errors import InputFileError
+from qplan.core.records import RunResult
+
+
+def run_key(planner: str, model: str | None, seed: int, problem_path: str) -> str:
+    return f"{planner}|{model or '-'}|{seed}|{problem_path}"
+
+
+def result_key(result: RunResult) -> str:
+    return run_key(result.planner, result.model, result.seed, result.problem_path or result.problem)
+
+
+def iter_results(path: Path) -> Iterator[RunResult]:
+    """Stream results without holding the file in memory; a damaged line is skipped only at
+    the end of the file (an interrupted write) and is an error anywhere else."""
+    pending: tuple[int, str] | None = None
+    with path.open("r", encoding="utf-8", errors="replace") as handle:
+        for number, line in enumerate(handle, start=1):
+            if pending is not None:
+                raise InputFileError(f"{path}:{pending[0]}: damaged result line ({pending[1]})")
+            if not line.strip():
+                continue
+            try:
+                yield RunResult.model_validate_json(line)
+            except (ValidationError, ValueError) as exc:
+                if line.endswith("\n"):
+                    raise InputFileError(f"{path}:{number}: not a run result ({_short(exc)})") from None
+                pending = (number, _short(exc))
+
+
+def _short(exc: Exception) -> str:
+    return str(exc).splitlines()[0][:120]
+
+
+class ResultsFile:
+    """Appends results safely from many threads."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._lock = threading.Lock()
+
+    def done_keys(self) -> set[str]:
+        if not self.path.is_file():
+            return set()
+        return {result_key(r) for r in iter_results(self.path)}
+
+    def repair(self) -> int:
+        """Cut a partial last line left by a killed process; returns the bytes removed."""
+        if not self.path.is_file():
+            return 0
+        with self.path.open("rb+") as handle:
+            handle.seek(0, os.SEEK_END)
+            size = handle.tell()
+            if size == 0:
+                return 0
+            handle.seek(max(0, size - 1))
+            if handle.read(1) == b"\n":
+                return 0
+            data_end = _last_newline(handle, size)
+            handle.truncate(data_end)
+            return size - data_end
+
+    def append(self, result: RunResult) -> None:
+        line = result.model_dump_json() + "\n"
+        with self._lock, self.path.open("a", encoding="utf-8") as handle:
+            handle.write(line)
+            handle.flush()
+            os.fsync(handle.fileno())
+
+
+def _last_newline(handle, size: int) -> int:
+    """Offset just after the last newline (0 when there is none)."""
+    block = 65536
+    position = size
+    while position > 0:
+        start = max(0, position - block)
+        handle.seek(start)
+        chunk = handle.read(position - start)
+        index = chunk.rfind(b"\n")
+        if index >= 0:
+            return start + index + 1
+        position = start
+    return 0
+
+
+def write_json_atomic(path: Path, data: dict | str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(data if isinstance(data, str) else json.dumps(data, indent=1) + "\n")
+    tmp.replace(path)

@@ -1,0 +1,97 @@
+"""qplan bench: planners x problems x seeds into a resumable run folder."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from qplan.cli import options as opt
+from qplan.cli.errors import clean_exit, fail
+from qplan.core.errors import UsageError
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        values = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"--seeds takes whole numbers separated by commas, not {text!r}") from None
+    if not values:
+        raise UsageError("--seeds is empty")
+    return values
+
+
+@clean_exit
+def bench(
+    problems: Annotated[list[Path], typer.Argument(help="Problem files or folders (PlanBench folders work too).")],
+    planner: Annotated[str, typer.Option("--planner", "-p", help="Planners, comma-separated; see 'qplan planners'.")],
+    out: Annotated[Path, typer.Option("--out", help="Run folder: results.jsonl, traces/, run.json.")] = Path("runs/bench"),
+    model: opt.Model = None,
+    budget: opt.Budget = 20,
+    seeds: Annotated[str, typer.Option("--seeds", help="Seeds, comma-separated, e.g. 1,2,3.")] = "0",
+    jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Runs at once.")] = 1,
+    max_cost: Annotated[float | None, typer.Option("--max-cost", min=0, help="Stop starting runs past this many USD.")] = None,
+    cache: opt.Cache = "on",
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="Count the runs (and estimate tokens and cost), run nothing.")] = False,
+    domain: opt.DomainFile = None,
+    accounting: opt.Accounting = "unique",
+    max_steps: opt.MaxSteps = 20,
+    api_base: opt.ApiBase = None,
+    temperature: opt.Temperature = None,
+    render: opt.Render = None,
+    option: opt.PlannerOption = None,
+) -> None:
+    """Run every planner on every problem with every seed; rerun the same command to resume."""
+    from qplan.bench.runner import Bench, BenchConfig, plan_runs
+    from qplan.core.oracle import POLICIES
+    from qplan.llm.client import CACHE_MODES
+
+    if accounting not in POLICIES:
+        raise UsageError(f"unknown accounting policy {accounting!r}; choose from {', '.join(POLICIES)}")
+    if cache not in CACHE_MODES:
+        raise UsageError(f"unknown cache mode {cache!r}; choose from {', '.join(CACHE_MODES)}")
+    config = BenchConfig(
+        problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
+        model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
+        cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
+        max_cost=max_cost, domain=str(domain) if domain else None, command=["qplan", *sys.argv[1:]])
+    if dry_run:
+        _dry_run(config, plan_runs(config))
+        return
+    from qplan.cli.progress import BenchProgress
+
+    progress = BenchProgress()
+    with progress:
+        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start)
+    tally = outcome.tally
+    summary = (f"{tally.done} runs finished ({tally.skipped} already done), {tally.successes} successes, "
+               f"mean WMQ {tally.mean_wmq:.2f}; results in {outcome.results_path}")
+    print(summary)
+    if outcome.interrupted:
+        raise fail(f"interrupted: {tally.done} finished runs kept, runs in flight discarded; "
+                   f"rerun the same command to resume", 130)
+    if outcome.stopped_for_cost:
+        raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
+                   "rerun with a higher cap to continue", 1)
+
+
+def _dry_run(config, runs) -> None:
+    from qplan.bench.results import ResultsFile
+
+    done = ResultsFile(Path(config.out) / "results.jsonl").done_keys()
+    left = [r for r in runs if r.key not in done]
+    print(f"{len(runs)} runs ({len(runs) - len(left)} already in {config.out}), {len(left)} to run")
+    if not config.model or not left:
+        return
+    from qplan.bench.estimate import estimate
+
+    rows = estimate(left, config.model)
+    for row in rows:
+        cost = "price unknown" if row.cost_usd is None else f"~${row.cost_usd:.2f}"
+        print(f"  {row.planner}: {row.runs} runs, ~{row.prompt_tokens / 1e3:.0f}k prompt + "
+              f"~{row.completion_tokens / 1e3:.0f}k completion tokens, {cost}")
+    known = [r.cost_usd for r in rows if r.cost_usd is not None]
+    if known:
+        print(f"  total ~${sum(known):.2f} (rough: first prompts on a sample x typical calls per run)")

@@ -1,0 +1,66 @@
+"""qplan report: tables, plots and an HTML page from bench run folders."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from qplan.cli.errors import clean_exit
+from qplan.core.errors import UsageError
+
+FORMATS = ("table", "markdown", "csv", "json")
+
+
+@clean_exit
+def report(
+    run_dirs: Annotated[list[Path], typer.Argument(help="Run folders written by qplan bench (or results.jsonl files).")],
+    fmt: Annotated[str, typer.Option("--format", "-f", help="table, markdown, csv or json.")] = "table",
+    plots: Annotated[Path | None, typer.Option("--plots", help="Write PNG and SVG figures into this folder.")] = None,
+    html_file: Annotated[Path | None, typer.Option("--html", help="Write one self-contained HTML report.")] = None,
+    reference: Annotated[str | None, typer.Option("--reference", help="'paper': add the paper's numbers.")] = None,
+    paper_runs: Annotated[Path | None, typer.Option("--paper-runs", help="The paper's recorded runs folder, for reference curves.")] = None,
+) -> None:
+    """Success within budget, WMQ, optimality, LLM calls, tokens and cost per domain x planner x model."""
+    from qplan.bench.metrics import table
+    from qplan.bench.report import csv_text, html_page, json_text, markdown, rich_table
+    from qplan.bench.runner import load_results
+
+    if fmt not in FORMATS:
+        raise UsageError(f"unknown format {fmt!r}; choose from {', '.join(FORMATS)}")
+    if reference not in (None, "paper"):
+        raise UsageError(f"unknown reference {reference!r}; the only one is 'paper'")
+    results = load_results(run_dirs)
+    if not results:
+        raise UsageError("no run results in " + ", ".join(map(str, run_dirs)))
+    rows = table(results)
+    with_reference = reference == "paper"
+    if fmt == "table":
+        from rich.console import Console
+
+        console = Console()
+        if not console.is_terminal:
+            console = Console(width=240)  # a pipe or file gets the whole table, not a squeezed one
+        console.print(rich_table(rows, with_reference))
+    elif fmt == "markdown":
+        print(markdown(rows, with_reference), end="")
+    elif fmt == "csv":
+        print(csv_text(rows, with_reference), end="")
+    else:
+        print(json_text(rows, with_reference), end="")
+
+    if plots is not None or html_file is not None:
+        from qplan.bench.plots import write_plots
+        from qplan.bench.reference import recorded_curves
+
+        recorded = recorded_curves(paper_runs) if (with_reference and paper_runs) else None
+        folder = plots if plots is not None else Path(tempfile.mkdtemp(prefix="qplan-plots-"))
+        images = write_plots(results, folder, reference=with_reference, recorded=recorded)
+        if plots is not None:
+            typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
+        if html_file is not None:
+            html_file.parent.mkdir(parents=True, exist_ok=True)
+            html_file.write_text(html_page(rows, images, with_reference))
+            typer.echo(f"wrote {html_file}", err=True)

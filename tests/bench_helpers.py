@@ -1,0 +1,29 @@
+"""Small problem folders and a scripted model for bench tests."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from tests.conftest import DOMAINS
+
+
+def problem_folder(tmp_path: Path, count: int = 3, domain: str = "blocksworld") -> Path:
+    folder = tmp_path / "problems" / domain
+    folder.mkdir(parents=True)
+    shutil.copyfile(DOMAINS / domain / "domain.pddl", folder / "domain.pddl")
+    for index in range(1, count + 1):
+        name = f"p{index:03d}.pddl"
+        shutil.copyfile(DOMAINS / domain / "problems" / name, folder / name)
+    shutil.copyfile(DOMAINS / domain / "problems" / "meta.json", folder / "meta.json")
+    return folder
+
+
+def plan_reply(messages):
+    """A deterministic 'model': proposes the first listed valid action, as a one-step plan."""
+    prompt = messages[-1]["content"]
+    if "Valid Actions:" not in prompt:  # I/O prompts list no actions
+        return "Action Sequence: pick-up(a), stack(a,b)"
+    valid = prompt.rsplit("Valid Actions:", 1)[1].split("Goal State:")[0]
+    first = next(line[2:].strip() for line in valid.splitlines() if line.startswith("- "))
+    return f"Think: go.\nAction Sequence: {first}"
