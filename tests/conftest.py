@@ -19,6 +19,16 @@ def need_shared(path: Path) -> Path:
     return path
 
 
+def unsolvable_problem(folder: Path) -> Path:
+    """A Blocksworld problem whose goal (a on b and b on a) no plan reaches."""
+    (folder / "domain.pddl").write_text((DOMAINS / "blocksworld" / "domain.pddl").read_text())
+    problem = folder / "cycle.pddl"
+    problem.write_text("(define (problem cycle) (:domain blocksworld) (:objects a b)"
+                       " (:init (ontable a) (ontable b) (clear a) (clear b) (handempty))"
+                       " (:goal (and (on a b) (on b a))))")
+    return problem
+
+
 @pytest.fixture
 def planbench() -> Path:
     return need_shared(PLANBENCH)

@@ -6,7 +6,7 @@ from qplan.domains.load import load_problem
 from qplan.planners import registry
 from qplan.planners.fd import run_fd
 from qplan.planners.run import RunOptions, run_planner
-from tests.conftest import DOMAINS, SHARED, need_shared
+from tests.conftest import DOMAINS, SHARED, need_shared, unsolvable_problem
 
 PROBLEM = DOMAINS / "blocksworld" / "problems" / "p001.pddl"
 
@@ -55,11 +55,7 @@ def test_count_past_budget_is_not_a_success():
 
 
 def test_unsolvable_problem_ends_with_no_plan(tmp_path):
-    (tmp_path / "domain.pddl").write_text((DOMAINS / "blocksworld" / "domain.pddl").read_text())
-    problem = tmp_path / "cycle.pddl"
-    problem.write_text("(define (problem cycle) (:domain blocksworld) (:objects a b)"
-                       " (:init (ontable a) (ontable b) (clear a) (clear b) (handempty))"
-                       " (:goal (and (on a b) (on b a))))")
+    problem = unsolvable_problem(tmp_path)
     result, _ = run_planner(load_problem(problem), "classical")
     assert result.status == "no_plan" and not result.success and result.plan == []
 

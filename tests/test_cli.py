@@ -6,7 +6,7 @@ import pytest
 from typer.testing import CliRunner
 
 from qplan.cli.main import app
-from tests.conftest import DOMAINS
+from tests.conftest import DOMAINS, unsolvable_problem
 
 runner = CliRunner()
 P1 = DOMAINS / "blocksworld" / "problems" / "p001.pddl"
@@ -81,11 +81,7 @@ def test_bad_accounting_policy_is_a_usage_error():
 
 
 def test_unsolvable_problem_is_a_failure(tmp_path):
-    (tmp_path / "domain.pddl").write_text((DOMAINS / "blocksworld" / "domain.pddl").read_text())
-    problem = tmp_path / "cycle.pddl"
-    problem.write_text("(define (problem cycle) (:domain blocksworld) (:objects a b)"
-                       " (:init (ontable a) (ontable b) (clear a) (clear b) (handempty))"
-                       " (:goal (and (on a b) (on b a))))")
+    problem = unsolvable_problem(tmp_path)
     result = run("solve", problem)
     assert result.exit_code == 1
     assert "unsolvable" in one_error_line(result)

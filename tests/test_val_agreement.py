@@ -36,18 +36,22 @@ def test_validator_agrees_with_val_on_every_recorded_plan(planbench):
             record = json.loads(line)
             rows.append((filename, planbench / folder / record["instance"], record))
     assert len(rows) == 13_780
-    loaded = {path: load_problem(path) for path in sorted({p for _, p, _ in rows})}
+    by_problem: dict = {}
+    for row in rows:
+        by_problem.setdefault(row[1], []).append(row)
 
-    def check(row):
-        filename, path, record = row
-        problem = loaded[path]
-        actions = parse_plan(record["plan"]).actions
-        ours = validate_plan(problem.world, actions).valid
-        val = run_val(problem.domain_path, problem.problem_path, actions).valid
-        return filename, record, ours, val
+    def check(path):
+        problem = load_problem(path)
+        group = by_problem[path]
+        plans = [parse_plan(record["plan"]).actions for _, _, record in group]
+        ours = [validate_plan(problem.world, actions).valid for actions in plans]
+        # One plan per run of Validate: given several plan files, VAL's verdicts on later plans
+        # were seen to differ from checking each alone.
+        val = [run_val(problem.domain_path, problem.problem_path, actions).valid for actions in plans]
+        return [(f, r, o, v) for (f, _, r), o, v in zip(group, ours, val, strict=True)]
 
     with ThreadPoolExecutor(max_workers=4) as pool:
-        outcomes = list(pool.map(check, rows))
+        outcomes = [o for batch in pool.map(check, sorted(by_problem)) for o in batch]
     disagreements = [(f, r["instance"], r["model"]) for f, r, ours, val in outcomes if ours != val]
     assert disagreements == []
     recorded_off = {(f, r["instance"], r["model"]) for f, r, _, val in outcomes if val != r["val_valid"]}

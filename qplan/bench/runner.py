@@ -108,7 +108,7 @@ class BenchOutcome:
 
 def plan_runs(config: BenchConfig) -> list[RunSpec]:
     """The runs a bench asks for, in a fixed order; bad input fails here, before any run."""
-    from qplan.domains.load import find_domain, load_problem, problem_files
+    from qplan.domains.load import load_problem, problem_files
 
     specs = [registry.spec(name) for name in config.planners]
     if not specs:
@@ -118,12 +118,15 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
     runs = []
     for path in problem_files(config.problems):
-        domain = Path(config.domain) if config.domain else find_domain(path)
-        load_problem(path, domain)  # malformed PDDL is reported now, with its file name
+        loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
+        domain = loaded.domain_path  # malformed input is reported now, with its file name
         for spec in specs:
+            if spec.pddl_only and loaded.kind != "pddl":
+                raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {path} is a "
+                                 f"{loaded.kind} task: use bfs or an LLM planner")
             for seed in config.seeds:
-                runs.append(RunSpec(str(path), str(domain), spec.name, config.model if spec.needs_model else None,
-                                    seed))
+                runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name,
+                                    config.model if spec.needs_model else None, seed))
     return runs
 
 
@@ -338,7 +341,4 @@ def load_results(run_dirs: list[str | Path]) -> list[RunResult]:
         out.extend(iter_results(path))
     return out
 
-
-def describe(spec: RunSpec) -> str:
-    return f"{spec.planner} seed {spec.seed} {Path(spec.problem_path).name}"
 

@@ -13,26 +13,37 @@ from qplan.cli.errors import clean_exit
 
 @clean_exit
 def generate(
-    domain: Annotated[str, typer.Argument(help="blocksworld, gripper, grippers or logistics.")],
+    domain: Annotated[str, typer.Argument(help="blocksworld, gripper, grippers, logistics or cooking.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write problems, domain.pddl and meta.json into.")],
-    count: Annotated[int, typer.Option("--count", "-n", min=1, help="How many problems.")] = 100,
+    count: Annotated[int | None, typer.Option("--count", "-n", min=1,
+                                              help="How many problems (default 100; cooking: 10, one per family).")] = None,
     seed: opt.Seed = 0,
     min_length: Annotated[int, typer.Option("--min-length", min=0, help="Shortest optimal plan accepted.")] = 4,
     max_length: Annotated[int, typer.Option("--max-length", min=1, help="Longest optimal plan accepted.")] = 20,
 ) -> None:
-    """Write COUNT problems; each problem's optimal plan (Fast Downward A*+LM-cut) goes in meta.json."""
+    """Write COUNT seeded problems with their optimal lengths in meta.json.
+
+    PDDL domains: optimal plans from Fast Downward A*+LM-cut. Cooking: problem i is task family
+    i % 10 with seed SEED + i // 10, distractor stations and items added and objects renamed;
+    optimal plans from breadth-first search over the simulator.
+    """
     from rich.console import Console
 
     from qplan.domains.problemset import generate_set, generator
 
-    generator(domain)
     console = Console(stderr=True)
 
     def progress(done: int, total: int) -> None:
         if console.is_terminal:
             console.print(f"\r{done}/{total}", end="")
 
-    meta = generate_set(domain, count, seed, out, min_length, max_length, progress)
+    if domain == "cooking":
+        from qplan.domains.cooking.tasks import generate_cooking
+
+        meta = generate_cooking(count or 10, seed, out, progress)
+    else:
+        generator(domain)
+        meta = generate_set(domain, count or 100, seed, out, min_length, max_length, progress)
     if console.is_terminal:
         console.print()
     lengths = [p["optimal_length"] for p in meta["problems"].values()]

@@ -16,11 +16,11 @@ META_FILE = "meta.json"
 class LoadedProblem:
     """A problem ready to plan on: its world model and what is known about it."""
 
-    world: PDDLWorld
+    world: object  # a WorldModel: PDDLWorld or CookingWorld
     key: str  # "<folder>/<file>", the identity used in results and transcripts
     domain_name: str
     problem_path: Path
-    domain_path: Path
+    domain_path: Path | None
     optimal_length: int | None
     kind: str = "pddl"
 
@@ -63,6 +63,10 @@ def _read_json(path: Path) -> dict:
 
 def load_problem(problem: str | Path, domain: str | Path | None = None) -> LoadedProblem:
     problem_path = Path(problem)
+    if not problem_path.exists() and problem_path.with_suffix(".json").is_file():
+        problem_path = problem_path.with_suffix(".json")  # domains/cooking/base_cook
+    if problem_path.suffix == ".json" and problem_path.is_file():
+        return _load_cooking(problem_path)
     if problem_path.is_dir():
         raise InputFileError(f"{problem_path} is a folder; name one problem file (qplan bench takes folders)")
     if not problem_path.is_file():
@@ -79,13 +83,29 @@ def load_problem(problem: str | Path, domain: str | Path | None = None) -> Loade
     )
 
 
+def _load_cooking(path: Path) -> LoadedProblem:
+    from qplan.domains.cooking.tasks import is_cooking_file, load_task
+
+    if not is_cooking_file(path):
+        raise InputFileError(f"{path} is not a cooking task (a JSON file with \"kind\": \"cooking\")")
+    world, data = load_task(path)
+    optimal = data.get("optimal_length")
+    return LoadedProblem(world=world, key=problem_key(path), domain_name="cooking", problem_path=path,
+                         domain_path=None, optimal_length=int(optimal) if optimal is not None else None,
+                         kind="cooking")
+
+
 def problem_files(paths: list[str | Path]) -> list[Path]:
-    """Problem files named directly or found in folders (sorted; domain files left out)."""
+    """Problem files named directly or found in folders (sorted; domain files left out):
+    PDDL problems and cooking tasks."""
+    from qplan.domains.cooking.tasks import is_cooking_file
+
     found: list[Path] = []
     for raw in paths:
         path = Path(raw)
         if path.is_dir():
-            found.extend(sorted(p for p in path.rglob("*.pddl") if not _is_domain_file(p)))
+            found.extend(sorted(p for p in path.rglob("*") if (p.suffix == ".pddl" and not _is_domain_file(p))
+                                or is_cooking_file(p)))
         elif path.is_file():
             found.append(path)
         else:

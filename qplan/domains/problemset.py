@@ -33,7 +33,7 @@ def shipped_domain_file(domain: str) -> Path:
 
 def generator(domain: str):
     if domain not in GENERATORS:
-        raise UnknownDomainError(f"no generator for domain {domain!r}; choose from {', '.join(GENERATORS)}")
+        raise UnknownDomainError(f"no generator for domain {domain!r}; choose from {', '.join(GENERATORS)}, cooking")
     return importlib.import_module(GENERATORS[domain])
 
 

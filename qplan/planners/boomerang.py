@@ -17,7 +17,7 @@ from __future__ import annotations
 from qplan.core.errors import UsageError
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
-from qplan.planners.parsing import paper_sequence, parse_action_list
+from qplan.planners.parsing import paper_sequence
 from qplan.planners.prompts import render
 
 MARKERS = ("Action Sequence", "Actions", "Action Plan", "Plan")
@@ -30,6 +30,8 @@ class Boomerang(LLMPlanner):
         self.parse_mode = option(self.options, "parse", "tolerant")
         if self.parse_mode not in ("tolerant", "paper"):
             raise UsageError(f"boomerang parse must be tolerant or paper, not {self.parse_mode!r}")
+        if self.parse_mode == "paper" and not hasattr(self.world, "paper_action_form"):
+            raise UsageError("parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem")
         start = self.oracle.initial_state
         messages = [{"role": "system", "content": render("boomerang_system", domain=self.domain_text())},
                     {"role": "user", "content": self.first_prompt()}]
@@ -56,7 +58,7 @@ class Boomerang(LLMPlanner):
         if self.parse_mode == "paper":
             reply = self.complete(messages, "propose")
             return paper_sequence(reply), reply, messages + [{"role": "assistant", "content": reply}]
-        return self.ask(messages, lambda text: parse_action_list(text, MARKERS, self.world.action_names()),
+        return self.ask(messages, lambda text: self.read_actions(text, MARKERS),
                         "propose", FORMAT)
 
     def play(self, start, actions: list[str]):

@@ -6,7 +6,6 @@ temporary directory of its own.
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import subprocess
 import sys
@@ -14,7 +13,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from qplan.core.errors import MissingDependencyError, PlannerFailure
+from qplan.core.errors import PlannerFailure
+from qplan.core.wheels import wheel_file
 from qplan.domains.actions import format_action, split_action
 
 SEARCHES = {
@@ -43,14 +43,7 @@ class FDResult:
 
 
 def driver_path() -> Path:
-    # Locate the wheel without importing it: its __init__ pulls in unified-planning.
-    spec = importlib.util.find_spec("up_fast_downward")
-    if spec is None or not spec.submodule_search_locations:
-        raise MissingDependencyError("Fast Downward is not installed: pip install up-fast-downward")
-    path = Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
-    if not path.is_file():
-        raise MissingDependencyError(f"the up-fast-downward wheel has no driver at {path}")
-    return path
+    return wheel_file("up_fast_downward", "downward/fast-downward.py", "up-fast-downward", "Fast Downward")
 
 
 def search_config(search: str, heuristic: str) -> str:

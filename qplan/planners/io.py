@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable
-from qplan.planners.parsing import parse_action_list
 from qplan.planners.prompts import example, render
 
 VARIANTS = {  # name -> (system template, example kind, description variant)
@@ -32,8 +31,7 @@ class InputOutput(LLMPlanner):
         user = render("io_user", start=self.state_text(start), goal=self.goal_text())
         messages = [{"role": "system", "content": system}, {"role": "user", "content": user}]
         try:
-            plan, _, _ = self.ask(messages, lambda t: parse_action_list(
-                t, ("Action Sequence", "Actions", "Plan"), self.world.action_names()),
+            plan, _, _ = self.ask(messages, lambda t: self.read_actions(t, ("Action Sequence", "Actions", "Plan")),
                 "plan", "end with a line 'Action Sequence: <action 1>, <action 2>, ...'")
         except Unparseable as exc:
             self.record_step(feedback=str(exc), data={"unparseable": True})

@@ -9,7 +9,7 @@ from typing import TypeVar
 from qplan.core.errors import UsageError
 from qplan.core.records import LLMCallEvent, StepEvent
 from qplan.planners.base import Planner, PlanningTask
-from qplan.planners.parsing import ParseError
+from qplan.planners.parsing import ParseError, parse_action_list
 from qplan.planners.prompts import render
 
 T = TypeVar("T")
@@ -87,6 +87,10 @@ class LLMPlanner(Planner):
         ]
         # The paper's translation call; cached per state here and in the LLM cache.
         return self.complete(messages, purpose=template).strip()
+
+    def read_actions(self, text: str, markers: tuple[str, ...]) -> list[str]:
+        """The actions after a marker, read the way this world writes actions."""
+        return parse_action_list(text, markers, finder=self.world.find_actions)
 
     @staticmethod
     def bullet(actions: list[str]) -> str:

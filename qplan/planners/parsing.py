@@ -88,18 +88,25 @@ def marked_text(text: str, markers: tuple[str, ...], accept: Callable[[str], boo
     return None
 
 
-def parse_action_list(text: str, markers: tuple[str, ...], known_names: Collection[str] = ()) -> list[str]:
-    """The actions after the marker; ParseError when there is no such marker or no action."""
-    section = marked_text(text, markers, lambda s: bool(find_actions(s, known_names)))
+def parse_action_list(text: str, markers: tuple[str, ...], known_names: Collection[str] = (),
+                      finder: Callable[[str], list[str]] | None = None) -> list[str]:
+    """The actions after the marker; ParseError when there is no such marker or no action.
+
+    ``finder`` reads actions out of text for worlds whose actions are not PDDL-shaped (the
+    cooking world's sentences); by default ``find_actions`` with ``known_names``.
+    """
+    find = finder or (lambda segment: find_actions(segment, known_names))
+    section = marked_text(text, markers, lambda s: bool(find(s)))
     if section is None:
         if not _marker_positions(_clean(text), markers):
             raise ParseError(f"no line starting with '{markers[0]}:'")
         raise ParseError(f"the '{markers[0]}:' line holds no action")
-    return find_actions(section, known_names)
+    return find(section)
 
 
-def parse_single_action(text: str, markers: tuple[str, ...] = ("Action",), known_names: Collection[str] = ()) -> str:
-    return parse_action_list(text, markers, known_names)[0]
+def parse_single_action(text: str, markers: tuple[str, ...] = ("Action",), known_names: Collection[str] = (),
+                        finder: Callable[[str], list[str]] | None = None) -> str:
+    return parse_action_list(text, markers, known_names, finder)[0]
 
 
 def _rating_of(section: str) -> str | None:

@@ -15,7 +15,7 @@ from collections.abc import Hashable
 
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable
-from qplan.planners.parsing import marked_text, parse_action_list, parse_state_id
+from qplan.planners.parsing import marked_text, parse_state_id
 from qplan.planners.prompts import render
 
 ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
@@ -38,7 +38,7 @@ class ReAct(LLMPlanner):
             messages = messages + [{"role": "user", "content": self.observation(state, feedback)}]
             try:
                 action, _, messages = self.ask(
-                    messages, lambda t: parse_action_list(t, ("Action",), self.world.action_names())[0],
+                    messages, lambda t: self.read_actions(t, ("Action",))[0],
                     "act", ACTION_FORMAT)
             except Unparseable as exc:
                 messages = messages + [{"role": "assistant", "content": exc.reply}]
@@ -144,7 +144,7 @@ class ReActSelect(LLMPlanner):
 
     def _choice(self, text: str) -> tuple[int, str]:
         sid = parse_state_id(text)
-        action = parse_action_list(text, ("Action",), self.world.action_names())[0]
+        action = self.read_actions(text, ("Action",))[0]
         return sid, action
 
     def observation(self, states: list[Hashable], feedback: str) -> str:

@@ -50,6 +50,9 @@ def _llm(name: str, module: str, cls: str, family: str, description: str, **opti
 
 
 PLANNERS: dict[str, PlannerSpec] = {
+    "bfs": PlannerSpec(name="bfs", module="qplan.planners.search", cls="BreadthFirst", needs_model=False,
+                       family="search", description="breadth-first search through the oracle: every transition "
+                       "it tries is a WMQ; works on any world model, cooking included"),
     "boomerang": _llm("boomerang", "boomerang", "Boomerang", "generative",
                       "the model proposes whole plans from the start; failures come back as feedback"),
     "toi-bfs": _llm("toi-bfs", "toi", "ToIBFS", "heuristic",

@@ -64,6 +64,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     spec = registry.spec(planner_name)
     if spec.needs_model and not options.model:
         raise UsageError(f"planner {spec.name} needs a model: pass --model")
+    if spec.pddl_only and problem.kind != "pddl":
+        raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {problem.key} is a "
+                         f"{problem.kind} task: use bfs or an LLM planner")
     planner = registry.create(spec.name, options.planner_options)
     run_id = uuid.uuid4().hex[:12]
     trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,

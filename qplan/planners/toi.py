@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from qplan.core.errors import UsageError
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
-from qplan.planners.parsing import RATINGS, parse_action_list, parse_rating
+from qplan.planners.parsing import RATINGS, parse_rating
 from qplan.planners.prompts import render
 
 SCORE = {"sure": 2, "maybe": 1, "impossible": 0}
@@ -65,8 +65,7 @@ class TreeOfInteraction(LLMPlanner):
                         goal=self.goal_text())
         messages = [{"role": "system", "content": self._propose_system}, {"role": "user", "content": prompt}]
         try:
-            actions, _, _ = self.ask(messages, lambda t: parse_action_list(t, ("Actions", "Action"),
-                                                                             self.world.action_names()),
+            actions, _, _ = self.ask(messages, lambda t: self.read_actions(t, ("Actions", "Action")),
                                      "propose", f"end with a line 'Actions: <action 1>, ..., <action {self.k}>'")
         except Unparseable:
             return []

@@ -136,6 +136,12 @@ class PDDLWorld:
     def action_names(self) -> list[str]:
         return sorted(self._schemas)
 
+    def find_actions(self, text: str) -> list[str]:
+        """Actions written in a piece of a model's answer, as written (the oracle canonicalises)."""
+        from qplan.planners.parsing import find_actions
+
+        return find_actions(text, self.action_names())
+
     def paper_action_form(self, action: str) -> str:
         """pddlgym's spelling of an action, ``unstack(a:default,b:default)``, as the paper's prompts used."""
         name, args = split_action(action)
