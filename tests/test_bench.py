@@ -12,6 +12,7 @@ from qplan.bench.results import ResultsFile, iter_results
 from qplan.bench.runner import Bench, BenchConfig
 from qplan.cli.main import app
 from qplan.core.errors import InputFileError, UsageError
+from qplan.llm.client import import_litellm
 from qplan.llm.fake import scripted
 from tests.bench_helpers import plan_reply, problem_folder
 
@@ -104,7 +105,9 @@ def test_max_cost_stops_starting_runs(tmp_path):
     folder = problem_folder(tmp_path, count=5)
     model = scripted("priced")
     model.default = plan_reply
-    model.cost_per_call = 0.01
+    # A made-up price in litellm's own map: the I/O reply is 4 tokens, so 0.01 USD a call.
+    import_litellm().register_model({"fake/priced": {"input_cost_per_token": 0.0, "output_cost_per_token": 0.0025,
+                                                      "litellm_provider": "fake", "mode": "chat"}})
     result = runner.invoke(app, ["bench", str(folder), "--planner", "io", "--model", "fake/priced",
                                  "--out", str(tmp_path / "run"), "--max-cost", "0.025", "--cache", "off"])
     assert result.exit_code == 1 and "max-cost" in result.stderr

@@ -48,10 +48,8 @@ def bench(
     from qplan.core.oracle import POLICIES
     from qplan.llm.client import CACHE_MODES
 
-    if accounting not in POLICIES:
-        raise UsageError(f"unknown accounting policy {accounting!r}; choose from {', '.join(POLICIES)}")
-    if cache not in CACHE_MODES:
-        raise UsageError(f"unknown cache mode {cache!r}; choose from {', '.join(CACHE_MODES)}")
+    opt.choice(accounting, POLICIES, "accounting policy")
+    opt.choice(cache, CACHE_MODES, "cache mode")
     config = BenchConfig(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
         model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,

@@ -9,6 +9,17 @@ from rich.table import Table
 from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult
 
 
+def query_line(event: QueryEvent, budget: str | None = None) -> str:
+    """One query and its answer, with rich markup: used live and in replays."""
+    q, r = event.query, event.response
+    if r.error:
+        what = f"[red]refused[/red]{' (charged)' if r.charged else ''}: [dim]{escape(r.error)}[/dim]"
+    else:
+        what = f"→ s{r.next_state_id}" + (" [cyan](memory)[/cyan]" if r.cached else "")
+    count = f"{event.wmq_after:>3}" + (f"/{budget}" if budget is not None else "")
+    return f"  query  wmq {count}  s{q.state_id} [bold]{escape(q.action)}[/bold] {what}"
+
+
 class LiveTrace:
     """Prints each event as the oracle records it."""
 
@@ -18,16 +29,7 @@ class LiveTrace:
 
     def __call__(self, event: Event) -> None:
         if isinstance(event, QueryEvent):
-            r = event.response
-            if r.error:
-                tag = "[red]refused[/red]" + (" (charged)" if r.charged else "")
-                tail = f" [dim]{escape(r.error)}[/dim]"
-            else:
-                tag = "[cyan]memory[/cyan]" if r.cached else "[green]ok[/green]"
-                tail = f" → s{r.next_state_id}"
-            self.console.print(
-                f"  wmq {event.wmq_after:>3}/{self.budget}  s{event.query.state_id} "
-                f"[bold]{escape(event.query.action)}[/bold] {tag}{tail}", highlight=False)
+            self.console.print(query_line(event, self.budget), highlight=False)
         elif isinstance(event, NoteEvent):
             self.console.print(f"  [dim]{escape(event.text)}[/dim]", highlight=False)
         elif isinstance(event, LLMCallEvent):

@@ -45,3 +45,12 @@ def planner_options(pairs: list[str] | None, temperature: float | None = None, r
     if render is not None:
         out["render"] = render
     return out
+
+
+def choice(value: str, allowed: tuple[str, ...], what: str) -> str:
+    """``value`` if it is one of ``allowed``; otherwise a usage error naming the choices."""
+    from qplan.core.errors import UsageError
+
+    if value not in allowed:
+        raise UsageError(f"unknown {what} {value!r}; choose from {', '.join(allowed)}")
+    return value

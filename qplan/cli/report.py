@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit
 from qplan.core.errors import UsageError
 
@@ -28,10 +29,9 @@ def report(
     from qplan.bench.report import csv_text, html_page, json_text, markdown, rich_table
     from qplan.bench.runner import load_results
 
-    if fmt not in FORMATS:
-        raise UsageError(f"unknown format {fmt!r}; choose from {', '.join(FORMATS)}")
-    if reference not in (None, "paper"):
-        raise UsageError(f"unknown reference {reference!r}; the only one is 'paper'")
+    opt.choice(fmt, FORMATS, "format")
+    if reference is not None:
+        opt.choice(reference, ("paper",), "reference")
     results = load_results(run_dirs)
     if not results:
         raise UsageError("no run results in " + ", ".join(map(str, run_dirs)))

@@ -40,8 +40,7 @@ def solve(
     from qplan.planners import registry
     from qplan.planners.run import RunOptions, run_planner
 
-    if accounting not in POLICIES:
-        raise UsageError(f"unknown accounting policy {accounting!r}; choose from {', '.join(POLICIES)}")
+    opt.choice(accounting, POLICIES, "accounting policy")
     spec = registry.spec(planner)  # an unknown name fails before any file is read
     if spec.needs_model and not model:
         raise UsageError(f"planner {spec.name} needs a model: pass --model (local/gemma3-270m works offline)")

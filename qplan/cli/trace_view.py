@@ -8,6 +8,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.panel import Panel
 
+from qplan.cli.display import query_line
 from qplan.core.records import LLMCallEvent, NoteEvent, QueryEvent, StepEvent, Trace
 
 
@@ -40,13 +41,7 @@ class TraceView:
     def event(self, event) -> None:
         c = self.console
         if isinstance(event, QueryEvent):
-            q, r = event.query, event.response
-            if r.error:
-                what = f"[red]refused[/red]{' (charged)' if r.charged else ''}: {escape(r.error)}"
-            else:
-                what = f"→ s{r.next_state_id}" + (" [cyan](memory)[/cyan]" if r.cached else "")
-            c.print(f"  query  wmq {event.wmq_after:>3}  s{q.state_id} [bold]{escape(q.action)}[/bold] {what}",
-                    highlight=False)
+            c.print(query_line(event), highlight=False)
         elif isinstance(event, LLMCallEvent):
             title = (f"llm {event.purpose} · step {event.step} · attempt {event.attempt} · {event.model} · "
                      f"{event.prompt_tokens}+{event.completion_tokens} tokens"

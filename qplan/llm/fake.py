@@ -30,7 +30,6 @@ class ScriptedModel:
     name: str
     latency_s: float = 0.0
     default: Reply | None = None  # answer when the queue is empty (None: that is an error)
-    cost_per_call: float | None = None  # a made-up price, to test spending limits
     queue: deque = field(default_factory=deque)
     history: list[Request] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)

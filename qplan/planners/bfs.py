@@ -29,14 +29,15 @@ def shortest_plan(world: WorldModel, max_states: int = 2_000_000) -> list[str] |
                 continue
             parent[child] = (state, action)
             if world.is_goal(child):
-                return _path(parent, child)
+                return backtrack(parent, child)
             if len(parent) > max_states:
                 raise PlannerFailure(f"breadth-first search stopped after {max_states} states")
             frontier.append(child)
     return None
 
 
-def _path(parent: dict, state: Hashable) -> list[str]:
+def backtrack(parent: dict, state: Hashable) -> list[str]:
+    """The actions leading to ``state``, from a map child -> (parent, action), None at the root."""
     actions = []
     while parent[state] is not None:
         state, action = parent[state]

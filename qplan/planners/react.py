@@ -14,8 +14,9 @@ from collections import deque
 from collections.abc import Hashable
 
 from qplan.planners.base import Outcome, PlanningTask
+from qplan.planners.bfs import backtrack
 from qplan.planners.llm_base import LLMPlanner, Unparseable
-from qplan.planners.parsing import marked_text, parse_state_id
+from qplan.planners.parsing import ParseError, marked_text, parse_state_id
 from qplan.planners.prompts import render
 
 ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
@@ -86,8 +87,6 @@ class ReAct(LLMPlanner):
 
 
 def _lesson(text: str) -> str:
-    from qplan.planners.parsing import ParseError
-
     found = marked_text(text, ("Reflection", "Lesson"), lambda s: bool(s.strip()))
     if not found:
         raise ParseError("no line starting with 'Reflection:'")
@@ -168,8 +167,4 @@ def shortest_path(edges: dict[Hashable, list[tuple[str, Hashable]]], start: Hash
             if child not in parent:
                 parent[child] = (state, action)
                 queue.append(child)
-    plan, state = [], goal
-    while parent[state] is not None:
-        state, action = parent[state]
-        plan.append(action)
-    return plan[::-1]
+    return backtrack(parent, goal)

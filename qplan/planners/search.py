@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections import deque
 
 from qplan.planners.base import Outcome, Planner, PlanningTask
+from qplan.planners.bfs import backtrack
 
 
 class BreadthFirst(Planner):
@@ -33,11 +34,7 @@ class BreadthFirst(Planner):
                     continue
                 parent[child] = (state, answer.action)
                 if oracle.is_goal(child):
-                    plan, node = [], child
-                    while parent[node] is not None:
-                        node, step = parent[node]
-                        plan.append(step)
                     oracle.note(f"breadth-first search: expanded {expanded} states", expanded=expanded)
-                    return Outcome(status="solved", plan=plan[::-1], steps=expanded)
+                    return Outcome(status="solved", plan=backtrack(parent, child), steps=expanded)
                 frontier.append(child)
         return Outcome(status="no_plan", failure_mode="search_exhausted", error="no state reachable from the start is a goal")

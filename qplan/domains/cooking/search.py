@@ -22,6 +22,7 @@ import itertools
 from qplan.core.errors import PlannerFailure
 from qplan.domains.cooking.state import COOK_STEPS, CUTS, CookingState, kind
 from qplan.domains.cooking.world import CookingWorld
+from qplan.planners.bfs import backtrack
 
 
 class _Pruned:
@@ -47,20 +48,11 @@ class _Pruned:
 def lower_bound(world: CookingWorld, state: CookingState) -> int:
     """Admissible estimate of the actions still needed (see the module docstring)."""
     goal = world.task.goal
-    holes = []
-    for fact in goal:
-        for arg in fact.args:
-            if arg not in holes:
-                holes.append(arg)
-    types = world._types()
     best = None
-    for choice in itertools.product(*(types.get(h.split("#")[0], []) for h in holes)):
-        if len(set(choice)) < len(choice):
-            continue
-        binding = dict(zip(holes, choice, strict=True))
+    for binding in world.bindings():
         structure = cuts = cook = 0
         for fact in goal:
-            if world._holds(state, fact, binding):
+            if world.holds(state, fact, binding):
                 continue
             item = binding[fact.args[0]]
             if fact.predicate in ("atop", "on"):
@@ -91,11 +83,7 @@ def optimal_plan(world: CookingWorld, prune: bool = True, max_states: int = 3_00
         if g > best_g[state]:
             continue
         if world.is_goal(state):
-            plan = []
-            while parent[state] is not None:
-                state, action = parent[state]
-                plan.append(action)
-            return plan[::-1]
+            return backtrack(parent, state)
         for action in actions_of(state):
             child = world.step(state, action)
             if g + 1 < best_g.get(child, 1 << 30):

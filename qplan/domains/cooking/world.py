@@ -8,6 +8,7 @@ is checked.
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -91,7 +92,7 @@ class CookingWorld:
         if self.is_goal(state):
             return []
         best = self._best_partial(state)
-        return [f"{f.predicate}({','.join(f.args)})" for f in self.task.goal if not self._holds(state, f, best)]
+        return [f"{f.predicate}({','.join(f.args)})" for f in self.task.goal if not self.holds(state, f, best)]
 
     def valid_actions(self, state: CookingState) -> Sequence[str]:
         out: list[str] = []
@@ -238,7 +239,7 @@ class CookingWorld:
     def _types(self) -> dict[str, list[str]]:
         return self._by_type
 
-    def _holds(self, state: CookingState, fact: Fact, binding: dict[str, str]) -> bool:
+    def holds(self, state: CookingState, fact: Fact, binding: dict[str, str]) -> bool:
         args = [binding.get(a) for a in fact.args]
         if None in args:
             return False
@@ -274,7 +275,7 @@ class CookingWorld:
                     continue
                 trial = {**binding, hole: obj}
                 # Check every fact whose placeholders are all bound, to prune early.
-                if all(self._holds(state, f, trial) for f in self.task.goal if all(a in trial for a in f.args)):
+                if all(self.holds(state, f, trial) for f in self.task.goal if all(a in trial for a in f.args)):
                     found = extend(index + 1, trial)
                     if found is not None:
                         return found
@@ -282,22 +283,14 @@ class CookingWorld:
 
         return extend(0, {})
 
-    def _best_partial(self, state: CookingState) -> dict[str, str]:
-        """The binding that satisfies the most goal facts, to say which are unmet."""
+    def bindings(self):
+        """Every binding of the goal's placeholders to distinct objects of their types."""
         types = self._types()
         holes = self._placeholders()
-        best: tuple[int, dict[str, str]] = (-1, {})
+        for choice in itertools.product(*(types.get(h.split("#")[0], []) for h in holes)):
+            if len(set(choice)) == len(choice):
+                yield dict(zip(holes, choice, strict=True))
 
-        def extend(index: int, binding: dict[str, str]) -> None:
-            nonlocal best
-            if index == len(holes):
-                score = sum(self._holds(state, f, binding) for f in self.task.goal)
-                if score > best[0]:
-                    best = (score, binding)
-                return
-            for obj in types.get(holes[index].split("#")[0], []):
-                if obj not in binding.values():
-                    extend(index + 1, {**binding, holes[index]: obj})
-
-        extend(0, {})
-        return best[1]
+    def _best_partial(self, state: CookingState) -> dict[str, str]:
+        """The binding that satisfies the most goal facts, to say which are unmet."""
+        return max(self.bindings(), key=lambda b: sum(self.holds(state, f, b) for f in self.task.goal), default={})
