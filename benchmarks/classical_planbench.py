@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 from common import ROOT, planbench_blocksworld
 
-from qplan.planners.fd import run_fd
+from qplan.core.fastdownward import run_fd
 
 BUDGET = 20
 PAPER = {  # (success, mean WMQ) from the paper's appendix table

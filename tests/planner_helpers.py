@@ -5,10 +5,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from qplan.bench.run import RunOptions, run_planner
 from qplan.core.records import LLMCallEvent, QueryEvent, StepEvent
 from qplan.domains.load import load_problem
 from qplan.llm.fake import scripted
-from qplan.planners.run import RunOptions, run_planner
 from tests.conftest import DOMAINS
 
 # a on b, b and c on the table; goal b on c. Shortest plan:

@@ -1,7 +1,7 @@
 import pytest
 
+from qplan.core.actions import format_action, split_action, to_ipc
 from qplan.core.errors import ActionSyntaxError
-from qplan.domains.actions import format_action, split_action, to_ipc
 
 
 @pytest.mark.parametrize(

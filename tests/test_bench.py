@@ -169,7 +169,7 @@ def test_ctrl_c_keeps_finished_runs_and_says_how_to_resume(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", INTERRUPTIBLE, str(folder), str(out)], cwd=os.getcwd(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     results = out / "results.jsonl"
-    deadline = time.time() + 60
+    deadline = time.time() + 240  # a loaded machine takes long to import litellm in the child
     while time.time() < deadline and (not results.exists() or len(results.read_text().splitlines()) < 2):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)

@@ -2,10 +2,10 @@ import csv
 
 import pytest
 
+from qplan.bench.run import RunOptions, run_planner
+from qplan.core.fastdownward import run_fd
 from qplan.domains.load import load_problem
 from qplan.planners import registry
-from qplan.planners.fd import run_fd
-from qplan.planners.run import RunOptions, run_planner
 from tests.conftest import DOMAINS, SHARED, need_shared, unsolvable_problem
 
 PROBLEM = DOMAINS / "blocksworld" / "problems" / "p001.pddl"
@@ -15,9 +15,9 @@ def test_registry_has_all_nine_configs_and_the_default():
     for search in ("astar", "wastar", "gbfs"):
         for heuristic in ("lmcut", "ff", "cg"):
             spec = registry.spec(f"classical:{search}-{heuristic}")
-            assert spec.options == {"search": search, "heuristic": heuristic}
+            assert spec.preset == {"search": search, "heuristic": heuristic}
             assert not spec.needs_model
-    assert registry.spec("classical").options == {"search": "gbfs", "heuristic": "lmcut"}
+    assert registry.spec("classical").preset == {"search": "gbfs", "heuristic": "lmcut"}
     assert registry.spec("Classical:ASTAR-LMCUT").name == "classical:astar-lmcut"
 
 

@@ -5,7 +5,8 @@ import json
 import pytest
 
 from qplan.core.errors import ActionSyntaxError, InvalidAction
-from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
+from qplan.core.oracle import BudgetedOracle
+from qplan.core.plans import check_plan
 from qplan.domains.cooking.search import optimal_plan
 from qplan.domains.cooking.tasks import (
     FAMILIES,
@@ -180,7 +181,7 @@ def test_cheese_burger_is_18():
     w, _ = load_task(FAMILY_DIR / "cheese_burger.json")
     plan = optimal_plan(w)
     assert len(plan) == 18
-    ok, _ = plan_reaches_goal(w, plan)
+    ok = check_plan(w, plan).valid
     assert ok
 
 
@@ -202,8 +203,8 @@ def test_shipped_variants_are_solvable_within_their_recorded_optimum():
     for path in files:
         w, data = load_task(path)
         families.add(data["family"])
-        ok, rollout = plan_reaches_goal(w, data["optimal_plan"])
-        assert ok and len(rollout.steps) == data["optimal_length"], path
+        verdict = check_plan(w, data["optimal_plan"])
+        assert verdict.valid and verdict.executed == data["optimal_length"], path
     assert families == set(FAMILIES)
 
 
@@ -239,9 +240,9 @@ def test_cli_solve_and_bench_cooking(tmp_path):
 
 
 def test_boomerang_on_cooking_with_the_scripted_model(tmp_path):
+    from qplan.bench.run import RunOptions, run_planner
     from qplan.domains.load import load_problem
     from qplan.llm.fake import scripted
-    from qplan.planners.run import RunOptions, run_planner
 
     scripted("cook").enqueue(
         "Think: wait.\nAction Sequence: Cook patty1 on stove1 using robot1, do nothing",

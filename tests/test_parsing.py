@@ -7,7 +7,6 @@ from qplan.planners.parsing import (
     paper_sequence,
     parse_action_list,
     parse_rating,
-    parse_single_action,
     parse_state_id,
 )
 
@@ -90,7 +89,7 @@ def test_replies_without_actions_are_parse_errors(reply):
     ("Think: hmm\nAction:\nunstack(a,b)", "unstack(a,b)"),
 ])
 def test_single_actions(reply, expected):
-    assert parse_single_action(reply, ("Action",), NAMES) == expected
+    assert parse_action_list(reply, ("Action",), NAMES)[0] == expected
 
 
 @pytest.mark.parametrize("reply, expected", [

@@ -9,6 +9,7 @@ from qplan.domains.load import find_domain, known_optimal_length, load_problem
 from qplan.domains.pddl.task import load_domain, parse_domain, parse_problem
 from qplan.domains.pddl.world import PDDLWorld
 from tests.conftest import DOMAINS, SHARED, need_shared
+from tests.search_helpers import strips_successor
 
 BW = DOMAINS / "blocksworld"
 
@@ -43,7 +44,7 @@ def test_valid_actions_and_transitions_match_pddlgym_on_random_walks():
             assert valid == tuple(sorted(valid))
             for op in rng.sample(world.operators, min(8, len(world.operators))):
                 if op.text in valid:
-                    assert world.step(state, op.text) == world.successor_without_pddlgym(state, op.text)
+                    assert world.step(state, op.text) == strips_successor(world, state, op.text)
                 else:
                     with pytest.raises(InvalidAction):
                         world.step(state, op.text)

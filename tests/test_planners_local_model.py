@@ -5,9 +5,9 @@ agree with the trace and the call log are."""
 
 import pytest
 
+from qplan.bench.run import RunOptions, run_planner
 from qplan.domains.load import load_problem
 from qplan.llm.store import Store
-from qplan.planners.run import RunOptions, run_planner
 from tests.conftest import DOMAINS
 from tests.planner_helpers import counts_agree
 

@@ -3,13 +3,13 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from qplan.core.oracle import plan_reaches_goal
+from qplan.core.fastdownward import run_fd
+from qplan.core.plans import check_plan
 from qplan.domains.load import load_problem
 from qplan.domains.pddl.world import PDDLWorld
 from qplan.domains.problemset import generate_set
-from qplan.planners.bfs import shortest_plan
-from qplan.planners.fd import run_fd
 from tests.conftest import DOMAINS
+from tests.search_helpers import shortest_plan, strips_successor
 
 SETS = {"blocksworld": 100, "grippers": 100, "logistics": 100, "gripper": 100}
 
@@ -27,7 +27,7 @@ def test_shipped_set_is_complete_and_its_recorded_plans_are_optimal_length_and_v
     for path in files:
         entry = problems[path.name]
         world = load_problem(path).world
-        ok, _ = plan_reaches_goal(world, entry["optimal_plan"])
+        ok = check_plan(world, entry["optimal_plan"]).valid
         assert ok, path
         assert len(entry["optimal_plan"]) == entry["optimal_length"]
         lengths.append(entry["optimal_length"])
@@ -68,7 +68,7 @@ def _pure(world: PDDLWorld):
             return getattr(world, item)
 
         def step(self, state, action):
-            return world.successor_without_pddlgym(state, action)
+            return strips_successor(world, state, action)
 
     return Pure()
 

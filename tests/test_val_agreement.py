@@ -5,8 +5,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from qplan.core.plans import check_plan
 from qplan.domains.load import load_problem
-from qplan.domains.validate import parse_plan, run_val, validate_plan
+from qplan.domains.validate import parse_plan, run_val
 from tests.conftest import DOMAINS
 
 SOURCES = [
@@ -44,7 +45,7 @@ def test_validator_agrees_with_val_on_every_recorded_plan(planbench):
         problem = load_problem(path)
         group = by_problem[path]
         plans = [parse_plan(record["plan"]).actions for _, _, record in group]
-        ours = [validate_plan(problem.world, actions).valid for actions in plans]
+        ours = [check_plan(problem.world, actions).valid for actions in plans]
         # One plan per run of Validate: given several plan files, VAL's verdicts on later plans
         # were seen to differ from checking each alone.
         val = [run_val(problem.domain_path, problem.problem_path, actions).valid for actions in plans]

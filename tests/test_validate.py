@@ -1,7 +1,8 @@
 import json
 
+from qplan.core.plans import check_plan
 from qplan.domains.load import load_problem
-from qplan.domains.validate import parse_plan, validate_plan
+from qplan.domains.validate import parse_plan
 from tests.conftest import DOMAINS
 
 P1 = DOMAINS / "blocksworld" / "problems" / "p001.pddl"
@@ -21,12 +22,12 @@ def test_parse_plan_skips_comments_times_and_line_debris():
 def test_verdicts_valid_failing_step_and_unmet_goal():
     world = load_problem(P1).world
     plan = optimal_plan()
-    assert validate_plan(world, plan).valid
-    short = validate_plan(world, plan[:-1])
+    assert check_plan(world, plan).valid
+    short = check_plan(world, plan[:-1])
     assert not short.valid and short.failed_step is None and short.unmet_goals
     assert "goal not reached" in short.summary()
-    broken = validate_plan(world, [plan[0], plan[0]] + plan[1:])
+    broken = check_plan(world, [plan[0], plan[0]] + plan[1:])
     assert not broken.valid and broken.failed_step == 2 and "requires" in broken.reason
     assert broken.summary().startswith("invalid: step 2 ")
-    unreadable = validate_plan(world, ["((("])
+    unreadable = check_plan(world, ["((("])
     assert unreadable.failed_step == 1 and "cannot read" in unreadable.reason

@@ -32,10 +32,10 @@ class _Stop(QplanError):
 
 def first_prompt_tokens(planner: str, problem_paths: list[str], domain_paths: list[str | None], model: str) -> float:
     """Mean token count of the planner's first request over the sample problems."""
+    from qplan.bench.run import RunOptions, run_planner
     from qplan.domains.load import load_problem
     from qplan.llm.client import import_litellm
     from qplan.llm.fake import scripted
-    from qplan.planners.run import RunOptions, run_planner
 
     litellm = import_litellm()
     probe = scripted("__dry_run__")

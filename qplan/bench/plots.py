@@ -7,7 +7,6 @@ from pathlib import Path
 from qplan.bench.metrics import grouped, success_by_optimal_length, success_curve
 from qplan.bench.reference import PAPER, domain_family
 from qplan.core.records import RunResult
-from qplan.planners import registry
 
 
 def _pyplot():
@@ -45,11 +44,6 @@ def write_plots(results: list[RunResult], out: Path, reference: bool = False,
 
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         for (_, planner, model), group in groups.items():
-            spec_budget_aware = registry.PLANNERS.get(planner) is not None and registry.PLANNERS[planner].budget_aware
-            if spec_budget_aware:
-                budget = group[0].budget or 0
-                ax.plot([budget], [sum(r.success for r in group) / len(group)], "o", label=_label(planner, model) + " *")
-                continue
             curve = success_curve(group)
             ax.plot([b for b, _ in curve], [s for _, s in curve], marker=".", label=_label(planner, model))
         if reference:

@@ -22,6 +22,7 @@ from pathlib import Path
 import qplan
 from qplan.bench.results import ResultsFile, iter_results, run_key, write_json_atomic
 from qplan.core.errors import QplanError, UsageError
+from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.records import RunResult
 from qplan.planners import registry
 
@@ -55,9 +56,9 @@ class BenchConfig:
     out: Path
     model: str | None = None
     seeds: list[int] = field(default_factory=lambda: [0])
-    budget: int | None = 20
+    budget: int | None = DEFAULT_BUDGET
     accounting: str = "unique"
-    max_steps: int = 20
+    max_steps: int = DEFAULT_MAX_STEPS
     jobs: int = 1
     cache: str = "on"
     api_base: str | None = None
@@ -113,7 +114,13 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
     specs = [registry.spec(name) for name in config.planners]
     if not specs:
         raise UsageError("no planner given: pass --planner A,B,...")
-    needing = [s.name for s in specs if s.needs_model]
+    known = set().union(*(s.option_fields() for s in specs))
+    unknown = sorted(set(config.planner_options) - known)
+    if unknown:
+        raise UsageError(f"unknown option {unknown[0]!r}: no planner of this bench has it; their options are: "
+                         f"{', '.join(sorted(known)) or 'none'}")
+    planners = {s.name: s.create(planner_options_for(s, config.planner_options)) for s in specs}
+    needing = [p.name for p in planners.values() if p.needs_model]
     if needing and not config.model:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
     runs = []
@@ -121,24 +128,33 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
         loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
         domain = loaded.domain_path  # malformed input is reported now, with its file name
         for spec in specs:
-            if spec.pddl_only and loaded.kind != "pddl":
-                raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {path} is a "
-                                 f"{loaded.kind} task: use bfs or an LLM planner")
+            planner = planners[spec.name]
+            reason = planner.cannot_run(loaded.kind, config.model, str(path))
+            if reason:
+                raise UsageError(reason)
             for seed in config.seeds:
                 runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name,
-                                    config.model if spec.needs_model else None, seed))
+                                    config.model if planner.needs_model else None, seed))
     return runs
+
+
+def planner_options_for(spec: registry.PlannerSpec, options: dict[str, object]) -> dict[str, object]:
+    """The ``-o`` options one planner of a bench takes: a bench's options go to every planner
+    that has them (plan_runs refuses a key that no planner of the bench has)."""
+    own = spec.option_fields()
+    return {k: v for k, v in options.items() if k in own}
 
 
 def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     """One run in a worker: returns the result as JSON (picklable across processes)."""
+    from qplan.bench.run import RunOptions, run_planner
     from qplan.domains.load import load_problem
-    from qplan.planners.run import RunOptions, run_planner
 
     problem = load_problem(spec.problem_path, spec.domain_path)
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
-                         api_base=config["api_base"], planner_options=config["planner_options"])
+                         api_base=config["api_base"],
+                         planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:

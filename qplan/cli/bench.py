@@ -11,6 +11,7 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
+from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 
 
 def _ints(text: str) -> list[int]:
@@ -29,7 +30,7 @@ def bench(
     planner: Annotated[str, typer.Option("--planner", "-p", help="Planners, comma-separated; see 'qplan planners'.")],
     out: Annotated[Path, typer.Option("--out", help="Run folder: results.jsonl, traces/, run.json.")] = Path("runs/bench"),
     model: opt.Model = None,
-    budget: opt.Budget = 20,
+    budget: opt.Budget = DEFAULT_BUDGET,
     seeds: Annotated[str, typer.Option("--seeds", help="Seeds, comma-separated, e.g. 1,2,3.")] = "0",
     jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Runs at once.")] = 1,
     max_cost: Annotated[float | None, typer.Option("--max-cost", min=0, help="Stop starting runs past this many USD.")] = None,
@@ -37,7 +38,7 @@ def bench(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="Count the runs (and estimate tokens and cost), run nothing.")] = False,
     domain: opt.DomainFile = None,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = 20,
+    max_steps: opt.MaxSteps = DEFAULT_MAX_STEPS,
     api_base: opt.ApiBase = None,
     temperature: opt.Temperature = None,
     render: opt.Render = None,

@@ -25,7 +25,7 @@ def generate(
 
     PDDL domains: optimal plans from Fast Downward A*+LM-cut. Cooking: problem i is task family
     i % 10 with seed SEED + i // 10, distractor stations and items added and objects renamed;
-    optimal plans from breadth-first search over the simulator.
+    optimal plans from A* with an admissible heuristic over the simulator.
     """
     from rich.console import Console
 

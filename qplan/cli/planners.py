@@ -1,27 +1,59 @@
-"""qplan planners: the registry as a table."""
+"""qplan planners: the registry as a table, with every planner's options and defaults."""
 
 from __future__ import annotations
 
 import json
+from typing import Annotated
+
+import typer
 
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit
 
 
+def _default(field) -> object:
+    return None if field.is_required() else field.get_default(call_default_factory=True)
+
+
+def _type(field) -> str:
+    text = str(field.annotation).replace("typing.", "").replace("<class '", "").replace("'>", "")
+    return text.replace("Literal", "one of ").replace("NoneType", "None")
+
+
 @clean_exit
-def planners(json_out: opt.Json = False) -> None:
-    """List every planner name, whether it needs a model, and what it does."""
+def planners(
+    json_out: opt.Json = False,
+    details: Annotated[bool, typer.Option("--details", help="Every option with its type, default and meaning.")] = False,
+) -> None:
+    """List every planner name, whether it needs a model, its options with their defaults, and what it does."""
     from qplan.planners.registry import PLANNERS
 
+    rows = []
+    for s in PLANNERS.values():
+        cls = s.planner_class()
+        fields = s.option_fields()
+        rows.append({"name": s.name, "family": s.family, "needs_model": cls.needs_model,
+                     "problem_kinds": sorted(cls.problem_kinds), "description": s.description,
+                     "preset": dict(s.preset),
+                     "options": {k: {"default": _default(f), "type": _type(f), "help": f.description or ""}
+                                 for k, f in fields.items()}})
     if json_out:
-        print(json.dumps([{"name": s.name, "family": s.family, "needs_model": s.needs_model,
-                           "pddl_only": s.pddl_only, "description": s.description} for s in PLANNERS.values()]))
+        print(json.dumps(rows))
         return
     from rich.console import Console
     from rich.table import Table
 
-    table = Table("planner", "model", "description")
-    for s in PLANNERS.values():
-        note = " (PDDL problems only)" if s.pddl_only else ""
-        table.add_row(s.name, "yes" if s.needs_model else "no", s.description + note)
-    Console().print(table)
+    console = Console()
+    if details:
+        for row in rows:
+            console.print(f"[bold]{row['name']}[/bold] ({row['family']}): {row['description']}", highlight=False)
+            for key, info in row["options"].items():
+                console.print(f"  -o {key}={info['default']}  ({info['type']}) {info['help']}",
+                              highlight=False, markup=False)
+        return
+    table = Table("planner", "model", "options (defaults)", "description")
+    for row in rows:
+        note = "" if "cooking" in row["problem_kinds"] else " (PDDL problems only)"
+        own = ", ".join(f"{k}={v['default']}" for k, v in row["options"].items())
+        table.add_row(row["name"], "yes" if row["needs_model"] else "no", own or "-", row["description"] + note)
+    console.print(table)

@@ -22,8 +22,8 @@ def replay(
     json_out: opt.Json = False,
 ) -> None:
     """Re-render a run: queries, answers, LLM prompts and replies, feedback."""
-    from qplan.bench.replay import load_trace
-    from qplan.bench.replay import rerun as rerun_trace
+    from qplan.bench.traces import load_trace
+    from qplan.bench.traces import rerun as rerun_trace
 
     trace = load_trace(trace_file)
     if rerun:

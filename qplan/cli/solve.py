@@ -11,6 +11,7 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
+from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 
 
 @clean_exit
@@ -18,10 +19,10 @@ def solve(
     problem: Annotated[Path, typer.Argument(help="PDDL problem file.")],
     planner: opt.Planner = "classical",
     domain: opt.DomainFile = None,
-    budget: opt.Budget = 20,
+    budget: opt.Budget = DEFAULT_BUDGET,
     seed: opt.Seed = 0,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = 20,
+    max_steps: opt.MaxSteps = DEFAULT_MAX_STEPS,
     model: opt.Model = None,
     cache: opt.Cache = "on",
     api_base: opt.ApiBase = None,
@@ -34,16 +35,18 @@ def solve(
     """Solve one problem and report success, WMQ and the plan."""
     from rich.console import Console
 
+    from qplan.bench.run import RunOptions, run_planner
     from qplan.cli.display import LiveTrace, summary_table
     from qplan.core.oracle import POLICIES
     from qplan.domains.load import load_problem
     from qplan.planners import registry
-    from qplan.planners.run import RunOptions, run_planner
 
     opt.choice(accounting, POLICIES, "accounting policy")
-    spec = registry.spec(planner)  # an unknown name fails before any file is read
-    if spec.needs_model and not model:
-        raise UsageError(f"planner {spec.name} needs a model: pass --model (local/gemma3-270m works offline)")
+    planner_options = opt.planner_options(option, temperature, render)
+    # An unknown name, option or missing model fails before any file is read.
+    reason = registry.create(planner, planner_options).cannot_run(None, model)
+    if reason:
+        raise UsageError(reason)
     loaded = load_problem(problem, domain)
     console = Console()
     live = None
@@ -52,7 +55,7 @@ def solve(
         live = LiveTrace(console, budget)
     run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
                              cache=cache, api_base=api_base,
-                             planner_options=opt.planner_options(option, temperature, render))
+                             planner_options=planner_options)
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 
     if trace is not None:

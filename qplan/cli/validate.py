@@ -21,12 +21,13 @@ def validate(
     json_out: opt.Json = False,
 ) -> None:
     """Say whether a plan is valid, or the first step that fails and why, or which goals stay unmet."""
+    from qplan.core.plans import check_plan
     from qplan.domains.load import load_problem
-    from qplan.domains.validate import read_plan_file, run_val, validate_plan
+    from qplan.domains.validate import read_plan_file, run_val
 
     plan_text = read_plan_file(plan)
     loaded = load_problem(problem, domain)
-    verdict = validate_plan(loaded.world, plan_text.actions)
+    verdict = check_plan(loaded.world, plan_text.actions)
     payload = verdict.model_dump()
     if verdict.failed_step is not None:
         payload["failed_line"] = plan_text.lines[verdict.failed_step - 1]

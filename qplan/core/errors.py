@@ -61,10 +61,6 @@ class PlannerFailure(QplanError):
     """A planner could not run to completion (its backend failed)."""
 
 
-class UnsolvableError(QplanError):
-    """The problem has no plan."""
-
-
 class LLMError(QplanError):
     """A model call failed for good (after any retries); the message never holds secrets."""
 

@@ -17,29 +17,40 @@ Listing valid actions and testing the goal are always free.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 
 from qplan.core.errors import ActionSyntaxError, BudgetExhausted, InvalidAction
+from qplan.core.limits import DEFAULT_BUDGET
 from qplan.core.records import Event, NoteEvent, Query, QueryEvent, Response, Trace
-from qplan.core.world import WorldModel
+from qplan.core.world import WorldModel, WorldView
 
 POLICIES: tuple[str, ...] = ("unique", "strict")
 
 
 @dataclass(frozen=True)
 class Answer:
-    """What a query returned: the next state, or the reason the action was refused."""
+    """What a query returned: the next state itself (for the planner) and the recorded response."""
 
     action: str
     next_state: Hashable | None
-    error: str | None
-    cached: bool
-    charged: bool
+    response: Response
+
+    @property
+    def error(self) -> str | None:
+        return self.response.error
+
+    @property
+    def cached(self) -> bool:
+        return self.response.cached
+
+    @property
+    def charged(self) -> bool:
+        return self.response.charged
 
     @property
     def ok(self) -> bool:
-        return self.error is None
+        return self.response.ok
 
 
 @dataclass
@@ -55,6 +66,7 @@ class Rollout:
     failed_index: int | None = None
     failed_action: str | None = None
     error: str | None = None
+    reached_goal: bool = False
 
     @property
     def final_state(self) -> Hashable:
@@ -68,6 +80,9 @@ class Rollout:
 class BudgetedOracle:
     """Wraps a world model, counts WMQ and raises BudgetExhausted past ``budget``.
 
+    The world itself stays private: planners read it through ``view`` (no transitions) and
+    execute actions only through ``query`` and ``rollout``.
+
     ``budget=None`` means unlimited (used to check plans found outside the oracle, and to
     replay recorded runs whose counts went past the budget).
     """
@@ -75,13 +90,14 @@ class BudgetedOracle:
     def __init__(
         self,
         world: WorldModel,
-        budget: int | None = 20,
+        budget: int | None = DEFAULT_BUDGET,
         policy: str = "unique",
         trace: Trace | None = None,
     ):
         if policy not in POLICIES:
             raise ValueError(f"unknown accounting policy {policy!r}; choose from {', '.join(POLICIES)}")
-        self.world = world
+        self._world = world
+        self.view = WorldView(world)
         self.budget = budget
         self.policy = policy
         self.trace = trace if trace is not None else Trace()
@@ -99,14 +115,13 @@ class BudgetedOracle:
 
     # -- free operations -------------------------------------------------
     def valid_actions(self, state: Hashable) -> list[str]:
-        return list(self.world.valid_actions(state))
-
+        return list(self._world.valid_actions(state))
 
     def is_goal(self, state: Hashable) -> bool:
-        return self.world.is_goal(state)
+        return self._world.is_goal(state)
 
     def unmet_goals(self, state: Hashable) -> list[str]:
-        return self.world.unmet_goals(state)
+        return self._world.unmet_goals(state)
 
     @property
     def remaining(self) -> int | None:
@@ -115,7 +130,7 @@ class BudgetedOracle:
     def known(self, state: Hashable, action: str) -> bool:
         """Whether (state, action) was already executed, so asking again is free under ``unique``."""
         try:
-            canonical = self.world.parse_action(action)
+            canonical = self._world.parse_action(action)
         except ActionSyntaxError:
             return False
         return (state, canonical) in self._memory
@@ -125,7 +140,7 @@ class BudgetedOracle:
         if sid is None:
             sid = len(self._state_ids)
             self._state_ids[state] = sid
-            self.trace.states.append(self.world.state_facts(state))
+            self.trace.states.append(self._world.state_facts(state))
         return sid
 
     def subscribe(self, listener: Callable[[Event], None]) -> None:
@@ -147,7 +162,7 @@ class BudgetedOracle:
         charged and the budget is already spent.
         """
         try:
-            canonical = self.world.parse_action(action)
+            canonical = self._world.parse_action(action)
         except ActionSyntaxError as exc:
             return self._refuse(state, action.strip(), str(exc))
 
@@ -162,7 +177,7 @@ class BudgetedOracle:
         if canonical not in self._valid_set(state):
             return self._refuse(state, canonical, self._reason(state, canonical))
         self._check_budget()
-        next_state = self.world.step(state, canonical)
+        next_state = self._world.step(state, canonical)
         self._charge()
         self._memory[key] = next_state
         return self._answer(state, canonical, next_state, None, cached=False, charged=True)
@@ -180,20 +195,21 @@ class BudgetedOracle:
                 break
             state = answer.next_state
             result.steps.append((answer.action, state))
+        result.reached_goal = result.failed_index is None and self._world.is_goal(state)
         return result
 
     # -- internals ----------------------------------------------------------
     def _valid_set(self, state: Hashable) -> frozenset[str]:
         valid = self._valid.get(state)
         if valid is None:
-            valid = frozenset(self.world.valid_actions(state))
+            valid = frozenset(self._world.valid_actions(state))
             self._valid[state] = valid
         return valid
 
     def _reason(self, state: Hashable, action: str) -> str:
         # The world model explains a refusal by raising before it executes anything.
         try:
-            self.world.step(state, action)
+            self._world.step(state, action)
         except InvalidAction as exc:
             return str(exc)
         return f"{action} is not among the valid actions of this state"
@@ -230,16 +246,9 @@ class BudgetedOracle:
         )
         query = Query(state_id=self.state_id(state), action=action)
         self._record(QueryEvent(query=query, response=response, wmq_after=self.wmq))
-        return Answer(action=action, next_state=next_state, error=error, cached=cached, charged=charged)
+        return Answer(action=action, next_state=next_state, response=response)
 
     def _record(self, event: Event) -> None:
         self.trace.events.append(event)
         for listener in self._listeners:
             listener(event)
-
-
-def plan_reaches_goal(world: WorldModel, plan: Sequence[str]) -> tuple[bool, Rollout]:
-    """Check a plan through an unbudgeted oracle; returns (goal reached, rollout)."""
-    oracle = BudgetedOracle(world, budget=None)
-    rollout = oracle.rollout(plan)
-    return rollout.failed_index is None and world.is_goal(rollout.final_state), rollout

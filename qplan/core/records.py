@@ -10,8 +10,9 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from qplan.core.limits import DEFAULT_BUDGET
+
 Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "error"]
-STATUSES: tuple[str, ...] = ("solved", "budget_exhausted", "step_limit", "no_plan", "error")
 
 
 class Record(BaseModel):
@@ -137,7 +138,7 @@ class RunResult(Record):
     status: Status
     plan: list[str] = Field(default_factory=list)
     wmq: int = 0
-    budget: int | None = 20
+    budget: int | None = DEFAULT_BUDGET
     plan_length: int = 0
     optimal_length: int | None = None
     llm_calls: int = 0

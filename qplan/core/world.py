@@ -1,4 +1,8 @@
-"""The protocol every world model implements (PDDL via pddlgym, the cooking simulator, ...)."""
+"""The world-model protocol, and the read-only view of a world that planners get.
+
+A planner never holds a world model: it asks the budgeted oracle for transitions and reads
+descriptions through :class:`WorldView`, which has no way to execute an action.
+"""
 
 from collections.abc import Hashable, Sequence
 from typing import Protocol, runtime_checkable
@@ -15,6 +19,9 @@ class WorldModel(Protocol):
     """
 
     name: str
+    #: how states and goals are worded ("blocksworld", "logistics", "cooking", "generic", ...);
+    #: planners pick domain-specific examples by it.
+    style: str
 
     def initial_state(self) -> State: ...
 
@@ -26,6 +33,22 @@ class WorldModel(Protocol):
 
     def parse_action(self, text: str) -> str:
         """Canonical form of an action written by a user or a model; raises ActionSyntaxError."""
+        ...
+
+    def find_actions(self, text: str) -> list[str]:
+        """The actions written in a piece of free text (a model's answer), in order."""
+        ...
+
+    def action_names(self) -> list[str]:
+        """The names of the world's action schemas."""
+        ...
+
+    def objects(self) -> list[str]:
+        """Every object the problem names, sorted."""
+        ...
+
+    def paper_action_form(self, action: str) -> str:
+        """How the paper's prompts spelled a canonical action (pddlgym's ``stack(a:default,b:default)``)."""
         ...
 
     def state_facts(self, state: State) -> list[str]:
@@ -51,3 +74,50 @@ class WorldModel(Protocol):
     def describe_domain(self, variant: str = "") -> str:
         """What the world is and how actions are written, for a model's prompt."""
         ...
+
+
+class WorldView:
+    """What a planner may read of a world: descriptions, facts and action syntax, no ``step``.
+
+    Validity, transitions and the goal test go through the oracle, which counts them.
+    """
+
+    __slots__ = ("_world",)
+
+    def __init__(self, world: WorldModel):
+        self._world = world
+
+    @property
+    def name(self) -> str:
+        return self._world.name
+
+    @property
+    def style(self) -> str:
+        return self._world.style
+
+    def describe_domain(self, variant: str = "") -> str:
+        return self._world.describe_domain(variant)
+
+    def describe_state(self, state: State) -> str:
+        return self._world.describe_state(state)
+
+    def describe_goal(self) -> str:
+        return self._world.describe_goal()
+
+    def state_facts(self, state: State) -> list[str]:
+        return self._world.state_facts(state)
+
+    def goal_facts(self) -> list[str]:
+        return self._world.goal_facts()
+
+    def objects(self) -> list[str]:
+        return self._world.objects()
+
+    def action_names(self) -> list[str]:
+        return self._world.action_names()
+
+    def find_actions(self, text: str) -> list[str]:
+        return self._world.find_actions(text)
+
+    def paper_action_form(self, action: str) -> str:
+        return self._world.paper_action_form(action)

@@ -3,26 +3,13 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 from qplan.core.errors import InputFileError, PDDLError
+from qplan.core.problem import LoadedProblem
 from qplan.domains.pddl.world import PDDLWorld
 
 META_FILE = "meta.json"
-
-
-@dataclass
-class LoadedProblem:
-    """A problem ready to plan on: its world model and what is known about it."""
-
-    world: object  # a WorldModel: PDDLWorld or CookingWorld
-    key: str  # "<folder>/<file>", the identity used in results and transcripts
-    domain_name: str
-    problem_path: Path
-    domain_path: Path | None
-    optimal_length: int | None
-    kind: str = "pddl"
 
 
 def find_domain(problem: Path) -> Path:

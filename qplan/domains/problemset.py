@@ -12,9 +12,10 @@ from pathlib import Path
 
 import qplan
 from qplan.core.errors import InputFileError, UnknownDomainError
+from qplan.data import shipped_domains
 from qplan.domains.load import META_FILE
 
-SHIPPED_DIR = Path(__file__).resolve().parents[2] / "domains"
+SHIPPED_DIR = shipped_domains()
 GENERATORS = {
     "blocksworld": "qplan.domains.generators.blocksworld",
     "gripper": "qplan.domains.generators.gripper",
@@ -27,7 +28,7 @@ MAX_ATTEMPTS = 200
 def shipped_domain_file(domain: str) -> Path:
     path = SHIPPED_DIR / domain / "domain.pddl"
     if not path.is_file():
-        raise InputFileError(f"the shipped domain file {path} is missing (run from a qplan checkout)")
+        raise InputFileError(f"the shipped domain file {path} is missing (reinstall qplan)")
     return path
 
 
@@ -43,7 +44,7 @@ def generate_set(domain: str, count: int, seed: int, out: str | Path, min_length
 
     Problem i depends only on (domain, seed, i), so a larger count extends a smaller set.
     """
-    from qplan.planners.fd import run_fd
+    from qplan.core.fastdownward import run_fd
 
     module = generator(domain)
     out = Path(out)

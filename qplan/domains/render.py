@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from qplan.domains.actions import atom_text
+from qplan.core.actions import atom_text
 from qplan.domains.pddl.task import Atom, Domain, Problem
 
 LOGISTICS_KINDS = ("truck", "airplane", "package", "airport", "location", "city")
@@ -31,7 +31,7 @@ def renderer_for(domain: Domain) -> str:
 
 # -- Blocksworld ----------------------------------------------------------------
 
-def _blocksworld(facts: Iterable[Atom], problem: Problem, goal: bool) -> list[str]:
+def _blocksworld(facts: Iterable[Atom]) -> list[str]:
     out = []
     for atom in facts:
         pred, args = atom[0], atom[1:]
@@ -52,7 +52,7 @@ def _blocksworld(facts: Iterable[Atom], problem: Problem, goal: bool) -> list[st
 
 # -- Gripper / Grippers -----------------------------------------------------------
 
-def _gripper(facts: Iterable[Atom], problem: Problem, goal: bool) -> list[str]:
+def _gripper(facts: Iterable[Atom]) -> list[str]:
     out = []
     for atom in facts:
         pred, args = atom[0], atom[1:]
@@ -94,7 +94,7 @@ def logistics_kinds(domain: Domain, problem: Problem) -> dict[str, str]:
     return kinds
 
 
-def _logistics(facts: Iterable[Atom], problem: Problem, goal: bool, kinds: dict[str, str]) -> list[str]:
+def _logistics(facts: Iterable[Atom], kinds: dict[str, str]) -> list[str]:
     out = []
 
     def name(obj: str) -> str:
@@ -121,7 +121,7 @@ def _generic_fact(atom: Atom) -> str:
     return f"{atom_text(atom)} is true"
 
 
-def _generic(facts: Iterable[Atom], problem: Problem, goal: bool) -> list[str]:
+def _generic(facts: Iterable[Atom]) -> list[str]:
     return [_generic_fact(a) for a in facts]
 
 
@@ -135,22 +135,22 @@ class Renderer:
     def __init__(self, domain: Domain, problem: Problem):
         self.style = renderer_for(domain)
         self.problem = problem
-        self._fn: Callable[[Iterable[Atom], Problem, bool], list[str]]
+        self._fn: Callable[[Iterable[Atom]], list[str]]
         if self.style == "blocksworld":
             self._fn = _blocksworld
         elif self.style in ("gripper", "grippers"):
             self._fn = _gripper
         elif self.style == "logistics":
             kinds = logistics_kinds(domain, problem)
-            self._fn = lambda facts, p, g: _logistics(facts, p, g, kinds)
+            self._fn = lambda facts: _logistics(facts, kinds)
         else:
             self._fn = _generic
 
     def state(self, state: frozenset[Atom]) -> str:
-        return _sentences(self._fn(sorted(state), self.problem, False))
+        return _sentences(self._fn(sorted(state)))
 
     def goal(self) -> str:
-        return _sentences(self._fn(sorted(self.problem.goal), self.problem, True))
+        return _sentences(self._fn(sorted(self.problem.goal)))
 
 
 DESCRIPTIONS = Path(__file__).parent / "descriptions"

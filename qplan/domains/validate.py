@@ -1,4 +1,4 @@
-"""Checking a plan by replaying it through the world model, and through KCL's VAL."""
+"""Reading plan files, and checking plans with KCL's VAL (qplan's own check is core.plans)."""
 
 from __future__ import annotations
 
@@ -8,39 +8,12 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pydantic import BaseModel
-
+from qplan.core.actions import to_ipc
 from qplan.core.errors import ActionSyntaxError, PlanFileError
-from qplan.core.oracle import BudgetedOracle
 from qplan.core.wheels import wheel_file
-from qplan.core.world import WorldModel
-from qplan.domains.actions import to_ipc
 
 _TIMED = re.compile(r"^\s*\d+(\.\d+)?\s*:\s*")
 _DURATION = re.compile(r"\s*\[[\d.]+\]\s*$")
-
-
-class PlanVerdict(BaseModel):
-    """``valid`` means every action applied and the goal holds at the end.
-
-    ``failed_step`` is 1-based; ``unmet_goals`` is filled when all actions applied but
-    the goal does not hold.
-    """
-
-    valid: bool
-    steps: int
-    executed: int
-    failed_step: int | None = None
-    failed_action: str | None = None
-    reason: str | None = None
-    unmet_goals: list[str] = []
-
-    def summary(self) -> str:
-        if self.valid:
-            return f"valid: the {self.steps}-step plan reaches the goal"
-        if self.failed_step is not None:
-            return f"invalid: step {self.failed_step} {self.failed_action}: {self.reason}"
-        return f"invalid: goal not reached after {self.executed} steps; unmet: {', '.join(self.unmet_goals)}"
 
 
 @dataclass
@@ -70,17 +43,6 @@ def read_plan_file(path: str | Path) -> PlanText:
     if not p.is_file():
         raise PlanFileError(f"plan file not found: {p}")
     return parse_plan(p.read_text(errors="replace"))
-
-
-def validate_plan(world: WorldModel, actions: list[str]) -> PlanVerdict:
-    oracle = BudgetedOracle(world, budget=None)
-    rollout = oracle.rollout(actions)
-    if rollout.failed_index is not None:
-        return PlanVerdict(valid=False, steps=len(actions), executed=len(rollout.steps),
-                           failed_step=rollout.failed_index + 1, failed_action=rollout.failed_action,
-                           reason=rollout.error)
-    unmet = world.unmet_goals(rollout.final_state)
-    return PlanVerdict(valid=not unmet, steps=len(actions), executed=len(rollout.steps), unmet_goals=unmet)
 
 
 # -- VAL ----------------------------------------------------------------------

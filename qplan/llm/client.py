@@ -20,12 +20,11 @@ from dataclasses import dataclass
 from pydantic import BaseModel
 
 from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, UsageError
-from qplan.llm.retry import looks_like_auth, own_error, retrying
+from qplan.llm.retry import is_auth_error, own_error, retrying
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
 
 CACHE_MODES = ("on", "off", "only")
-_AUTH_NAMES = {"AuthenticationError", "PermissionDeniedError", "NotFoundError", "BadRequestError"}
 
 _limit_lock = threading.Lock()
 _limit = threading.BoundedSemaphore(int(os.environ.get("QPLAN_LLM_CONCURRENCY", "8")))
@@ -182,9 +181,7 @@ class LLMClient:
             inner = own_error(exc)
             if inner is not None:
                 raise inner from None
-            names = {cls.__name__ for cls in type(exc).__mro__}
-            final = names & _AUTH_NAMES or looks_like_auth(exc)
-            raise (LLMAuthError if final else LLMError)(message) from None
+            raise (LLMAuthError if is_auth_error(exc) else LLMError)(message) from None
         latency = time.perf_counter() - started
         usage = getattr(response, "usage", None)
         prompt_tokens = int(getattr(usage, "prompt_tokens", 0) or 0)

@@ -108,11 +108,3 @@ def local_model(name: str) -> LocalModel:
                     raise UsageError(f"local model {name!r}: expected {BUNDLED} or the path of a .gguf file")
             _models[name] = LocalModel(path)
         return _models[name]
-
-
-def available() -> bool:
-    try:
-        import llama_cpp  # noqa: F401
-    except ImportError:
-        return False
-    return True

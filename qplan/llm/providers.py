@@ -1,4 +1,4 @@
-"""qplan's own litellm providers: ``fake/``, ``replay/`` and ``local/``.
+"""qplan's own litellm providers: ``fake/`` (scripted), ``replay/`` (recorded) and ``local/``.
 
 They are registered in ``litellm.custom_provider_map`` so their calls take the same path
 through litellm, the cache and the call log as any hosted model.
@@ -24,48 +24,54 @@ def _words(messages: list[dict]) -> int:
     return sum(len(str(m.get("content", "")).split()) for m in messages)
 
 
+def _fake(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
+    from qplan.llm.fake import scripted
+
+    text = scripted(model).answer(messages, params, metadata)
+    return text, _words(messages), len(text.split())
+
+
+def _recorded(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
+    from qplan.llm.recorded import answer
+
+    text = answer(model, metadata)
+    return text, _words(messages), len(text.split())
+
+
+def _local(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
+    from qplan.llm.local import local_model
+
+    return local_model(model).complete(messages, float(params.get("temperature", 0.7)), params.get("max_tokens"),
+                                       params.get("stop"), params.get("seed"))
+
+
+# provider prefix -> function (model, messages, params, metadata) -> (text, prompt tokens, completion tokens)
+ANSWERERS = {"fake": _fake, "replay": _recorded, "local": _local}
+
+
 def register(litellm) -> None:
     global _registered
     if _registered:
         return
 
-    class Fake(litellm.CustomLLM):
+    class Handler(litellm.CustomLLM):
+        """One litellm handler per qplan provider; litellm calls ``completion`` with its whole
+        argument list, of which qplan needs the model, messages, parameters and metadata."""
+
+        def __init__(self, answer):
+            super().__init__()
+            self.answer = answer
+
         def completion(self, model, messages, api_base, custom_prompt_dict, model_response, print_verbose,
                        encoding, api_key, logging_obj, optional_params, acompletion=None, litellm_params=None,
                        logger_fn=None, headers=None, timeout=None, client=None):
-            from qplan.llm.fake import scripted
-
             metadata = dict((litellm_params or {}).get("metadata") or {})
-            text = scripted(model).answer(messages, dict(optional_params), metadata)
-            return _response(litellm, model, text, _words(messages), len(text.split()))
-
-    class Replay(litellm.CustomLLM):
-        def completion(self, model, messages, api_base, custom_prompt_dict, model_response, print_verbose,
-                       encoding, api_key, logging_obj, optional_params, acompletion=None, litellm_params=None,
-                       logger_fn=None, headers=None, timeout=None, client=None):
-            from qplan.llm.replay import answer
-
-            metadata = dict((litellm_params or {}).get("metadata") or {})
-            text = answer(model, metadata)
-            return _response(litellm, model, text, _words(messages), len(text.split()))
-
-    class Local(litellm.CustomLLM):
-        def completion(self, model, messages, api_base, custom_prompt_dict, model_response, print_verbose,
-                       encoding, api_key, logging_obj, optional_params, acompletion=None, litellm_params=None,
-                       logger_fn=None, headers=None, timeout=None, client=None):
-            from qplan.llm.local import local_model
-
-            params = dict(optional_params)
-            text, prompt_tokens, completion_tokens = local_model(model).complete(
-                messages, float(params.get("temperature", 0.7)), params.get("max_tokens"),
-                params.get("stop"), params.get("seed"))
+            text, prompt_tokens, completion_tokens = self.answer(model, messages, dict(optional_params), metadata)
             return _response(litellm, model, text, prompt_tokens, completion_tokens)
 
     litellm.custom_provider_map = [
-        *[p for p in litellm.custom_provider_map if p.get("provider") not in ("fake", "replay", "local")],
-        {"provider": "fake", "custom_handler": Fake()},
-        {"provider": "replay", "custom_handler": Replay()},
-        {"provider": "local", "custom_handler": Local()},
+        *[p for p in litellm.custom_provider_map if p.get("provider") not in ANSWERERS],
+        *[{"provider": name, "custom_handler": Handler(answer)} for name, answer in ANSWERERS.items()],
     ]
     litellm.utils.custom_llm_setup()
     _registered = True

@@ -23,6 +23,12 @@ RETRYABLE_NAMES = {"RateLimitError", "Timeout", "APITimeoutError", "APIConnectio
 FINAL_NAMES = {"AuthenticationError", "BadRequestError", "NotFoundError", "PermissionDeniedError",
                "ContextWindowExceededError", "UnprocessableEntityError", "ContentPolicyViolationError",
                "UnsupportedParamsError", "PaymentRequiredError"}
+# Of the final errors, those that mean the request or its credentials are wrong (exit 2).
+AUTH_NAMES = {"AuthenticationError", "PermissionDeniedError", "NotFoundError", "BadRequestError"}
+
+
+def error_names(exc: BaseException) -> set[str]:
+    return {cls.__name__ for cls in type(exc).__mro__}
 
 
 def own_error(exc: BaseException) -> QplanError | None:
@@ -42,10 +48,14 @@ def looks_like_auth(exc: BaseException) -> bool:
     return "missing credentials" in text or "api key not" in text or "no api key" in text
 
 
+def is_auth_error(exc: BaseException) -> bool:
+    return bool(error_names(exc) & AUTH_NAMES) or looks_like_auth(exc)
+
+
 def is_retryable(exc: BaseException) -> bool:
     if own_error(exc) is not None or looks_like_auth(exc):
         return False
-    names = {cls.__name__ for cls in type(exc).__mro__}
+    names = error_names(exc)
     if names & FINAL_NAMES:
         return False
     if names & RETRYABLE_NAMES:

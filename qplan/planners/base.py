@@ -1,28 +1,54 @@
-"""What every planner receives and returns."""
+"""The planner contract: what every planner receives, declares and returns.
+
+A planner declares its options (a pydantic model: defaults once, validation, help text) and
+its capabilities (whether it needs a model, which kinds of problem it reads). ``solve``
+checks the task against them once, then runs the planner's own ``search``. The planner sees
+the world only through ``task.oracle`` (counted transitions, free validity and goal tests)
+and ``task.view`` (descriptions, no transitions).
+"""
 
 from __future__ import annotations
 
-import random
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from qplan.core.errors import BudgetExhausted, UsageError
+from qplan.core.limits import DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
+from qplan.core.problem import ProblemInfo
 from qplan.core.records import SearchStats, Status
-from qplan.domains.load import LoadedProblem
+from qplan.core.world import WorldView
+
+if TYPE_CHECKING:  # the LLM layer loads litellm; planners that need no model never import it
+    from qplan.llm.client import LLMClient
+
+PROBLEM_KINDS = frozenset({"pddl", "cooking"})
+
+
+class PlannerOptions(BaseModel):
+    """Base of every planner's options; unknown keys are refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 @dataclass
 class PlanningTask:
-    """One problem to solve, with the oracle that is the planner's only view of the world."""
+    """One problem to solve: its record, the oracle, and the model for planners that need one."""
 
-    problem: LoadedProblem
+    problem: ProblemInfo
     oracle: BudgetedOracle
     seed: int = 0
-    max_steps: int = 20
+    max_steps: int = DEFAULT_MAX_STEPS
     model: str | None = None
-    llm: object | None = None  # qplan.llm.client.LLMClient for planners that need a model
-    rng: random.Random = field(default_factory=random.Random)
+    llm: LLMClient | None = None
+
+    @property
+    def view(self) -> WorldView:
+        return self.oracle.view
 
 
 @dataclass
@@ -41,16 +67,77 @@ class Outcome:
     error: str | None = None
     failure_mode: str | None = None
     steps: int = 0
+    format_retries: int = 0
+
+
+@dataclass
+class Progress:
+    """Where a search is, kept so that a run stopped by the budget still reports it."""
+
+    step: int = 0  # index of the current decision
+    format_retries: int = 0
+
+
+def parse_options(cls: type[PlannerOptions], values: Mapping[str, object] | None, planner: str) -> PlannerOptions:
+    """Validate ``-o key=value`` options (strings from the command line are converted)."""
+    values = dict(values or {})
+    known = cls.model_fields
+    unknown = sorted(k for k in values if k not in known)
+    if unknown:
+        valid = ", ".join(sorted(known)) or "none"
+        raise UsageError(f"unknown option {unknown[0]!r} for planner {planner}; its options are: {valid}")
+    try:
+        return cls.model_validate(values)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        key = ".".join(str(p) for p in first["loc"]) or "options"
+        raise UsageError(f"planner {planner} option {key}={values.get(key)!r}: {first['msg']}") from None
 
 
 class Planner(ABC):
-    """A planner is built once per run from its registry options and asked to ``solve``."""
+    """A planner is built once per run from its options and asked to ``solve`` one task."""
 
+    Options: ClassVar[type[PlannerOptions]] = PlannerOptions
     needs_model: ClassVar[bool] = False
+    problem_kinds: ClassVar[frozenset[str]] = PROBLEM_KINDS
 
-    def __init__(self, name: str, **options: object):
+    def __init__(self, name: str, options: Mapping[str, object] | None = None):
         self.name = name
-        self.options = options
+        self.opts = parse_options(self.Options, options, name)
+        self.progress = Progress()
+
+    def kinds(self) -> frozenset[str]:
+        """The problem kinds this planner reads with these options."""
+        return self.problem_kinds
+
+    def cannot_run(self, kind: str | None, model: str | None, where: str = "this problem") -> str | None:
+        """Why this planner cannot run on ``where``, a problem of ``kind`` (None: not known
+        yet), with ``model``; None when it can. The one capability check: runs, ``qplan
+        solve`` and ``qplan bench`` all ask it."""
+        if self.needs_model and not model:
+            return f"planner {self.name} needs a model: pass --model (local/gemma3-270m works offline)"
+        if kind is not None and kind not in self.kinds():
+            return self.kind_refusal(kind, where)
+        return None
+
+    def kind_refusal(self, kind: str, where: str) -> str:
+        return f"planner {self.name} reads only {', '.join(sorted(self.kinds()))} problems; {where} is a {kind} task"
+
+    def solve(self, task: PlanningTask) -> Outcome:
+        reason = self.cannot_run(task.problem.kind, task.model, task.problem.key)
+        if reason is None and self.needs_model and task.llm is None:
+            reason = f"planner {self.name} was given no language model client"
+        if reason:
+            raise UsageError(reason)
+        self.progress = Progress()
+        try:
+            outcome = self.search(task)
+        except BudgetExhausted as exc:
+            outcome = Outcome(status="budget_exhausted", error=str(exc), failure_mode="budget_exhausted",
+                              steps=self.progress.step + 1)
+        outcome.format_retries = self.progress.format_retries
+        return outcome
 
     @abstractmethod
-    def solve(self, task: PlanningTask) -> Outcome: ...
+    def search(self, task: PlanningTask) -> Outcome:
+        """The planner's own search; raises BudgetExhausted when the oracle says so."""

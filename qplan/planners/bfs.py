@@ -1,45 +1,38 @@
-"""Breadth-first search over any world model: shortest plans without Fast Downward.
+"""Blind breadth-first search through the oracle: a baseline for any world model.
 
-Used to check optimal lengths independently and for world models that are not PDDL.
-It calls the world model directly, so it is a tool for ground truth, not a planner
-whose queries are counted.
+Unlike Fast Downward it needs no PDDL, so it also runs on the cooking simulator. Every
+transition it tries is a world-model query; it expands states in order and stops at the first
+goal it generates, so its plan is a shortest one.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Hashable
 
-from qplan.core.errors import PlannerFailure
-from qplan.core.world import WorldModel
-
-
-def shortest_plan(world: WorldModel, max_states: int = 2_000_000) -> list[str] | None:
-    """A shortest action list from the initial state to a goal state, or None if none exists."""
-    start = world.initial_state()
-    if world.is_goal(start):
-        return []
-    parent: dict[Hashable, tuple[Hashable, str] | None] = {start: None}
-    frontier = deque([start])
-    while frontier:
-        state = frontier.popleft()
-        for action in world.valid_actions(state):
-            child = world.step(state, action)
-            if child in parent:
-                continue
-            parent[child] = (state, action)
-            if world.is_goal(child):
-                return backtrack(parent, child)
-            if len(parent) > max_states:
-                raise PlannerFailure(f"breadth-first search stopped after {max_states} states")
-            frontier.append(child)
-    return None
+from qplan.core.search import backtrack
+from qplan.planners.base import Outcome, Planner, PlanningTask
 
 
-def backtrack(parent: dict, state: Hashable) -> list[str]:
-    """The actions leading to ``state``, from a map child -> (parent, action), None at the root."""
-    actions = []
-    while parent[state] is not None:
-        state, action = parent[state]
-        actions.append(action)
-    return actions[::-1]
+class BreadthFirst(Planner):
+    def search(self, task: PlanningTask) -> Outcome:
+        oracle = task.oracle
+        start = oracle.initial_state
+        if oracle.is_goal(start):
+            return Outcome(status="solved", plan=[])
+        parent = {start: None}
+        frontier = deque([start])
+        expanded = 0
+        while frontier:
+            state = frontier.popleft()
+            expanded += 1
+            for action in oracle.valid_actions(state):
+                answer = oracle.query(state, action)
+                child = answer.next_state
+                if not answer.ok or child in parent:
+                    continue
+                parent[child] = (state, answer.action)
+                if oracle.is_goal(child):
+                    oracle.note(f"breadth-first search: expanded {expanded} states", expanded=expanded)
+                    return Outcome(status="solved", plan=backtrack(parent, child), steps=expanded)
+                frontier.append(child)
+        return Outcome(status="no_plan", failure_mode="search_exhausted", error="no state reachable from the start is a goal")

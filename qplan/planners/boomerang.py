@@ -6,7 +6,7 @@ is reported with its index and the actions that were valid there; a sequence tha
 of the goal is reported with the goal facts still unmet. The next prompt shows the states the
 sequence passed through and that feedback; the conversation keeps every earlier attempt.
 
-Options: ``parse`` = ``tolerant`` (default) or ``paper``. ``paper`` reads answers exactly as
+Option ``parse``: ``tolerant`` (default) or ``paper``. ``paper`` reads answers exactly as
 the paper's code did (first "Action Sequence:" line split on ", ", each action compared
 verbatim with pddlgym's spelling such as ``stack(a:default,b:default)``, goal checked only
 after the whole sequence, no format re-prompts), which reproduces its recorded runs.
@@ -14,9 +14,12 @@ after the whole sequence, no format re-prompts), which reproduces its recorded r
 
 from __future__ import annotations
 
-from qplan.core.errors import UsageError
+from typing import Literal
+
+from pydantic import Field
+
 from qplan.planners.base import Outcome, PlanningTask
-from qplan.planners.llm_base import LLMPlanner, Unparseable, option
+from qplan.planners.llm_base import LLMOptions, LLMPlanner, Unparseable
 from qplan.planners.parsing import paper_sequence
 from qplan.planners.prompts import render
 
@@ -24,14 +27,26 @@ MARKERS = ("Action Sequence", "Actions", "Action Plan", "Plan")
 FORMAT = "end with a line 'Action Sequence: <action 1>, <action 2>, ...'"
 
 
+class BoomerangOptions(LLMOptions):
+    parse: Literal["tolerant", "paper"] = Field(
+        "tolerant", description="tolerant: qplan's reader; paper: the paper's strict reading and late goal check")
+
+
 class Boomerang(LLMPlanner):
-    def solve(self, task: PlanningTask) -> Outcome:
+    Options = BoomerangOptions
+
+    def kinds(self) -> frozenset[str]:
+        # The paper's reading compares actions with pddlgym's spelling, which only PDDL has.
+        return frozenset({"pddl"}) if self.opts.parse == "paper" else self.problem_kinds
+
+    def kind_refusal(self, kind: str, where: str) -> str:
+        if self.opts.parse == "paper":
+            return f"parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem ({where} is {kind})"
+        return super().kind_refusal(kind, where)
+
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
-        self.parse_mode = option(self.options, "parse", "tolerant")
-        if self.parse_mode not in ("tolerant", "paper"):
-            raise UsageError(f"boomerang parse must be tolerant or paper, not {self.parse_mode!r}")
-        if self.parse_mode == "paper" and not hasattr(self.world, "paper_action_form"):
-            raise UsageError("parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem")
+        self.parse_mode = self.opts.parse
         start = self.oracle.initial_state
         messages = [{"role": "system", "content": render("boomerang_system", domain=self.domain_text())},
                     {"role": "user", "content": self.first_prompt()}]
@@ -67,7 +82,7 @@ class Boomerang(LLMPlanner):
         for index, action in enumerate(actions):
             valid = self.oracle.valid_actions(state)
             if self.parse_mode == "paper":
-                spelled = {self.world.paper_action_form(a): a for a in valid}
+                spelled = {self.view.paper_action_form(a): a for a in valid}
                 if action not in spelled:
                     return steps, index, self.refusal(action, index, valid, "it is not one of the valid actions"), False
                 action = spelled[action]

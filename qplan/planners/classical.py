@@ -8,18 +8,30 @@ through the world model by the runner like every other plan.
 
 from __future__ import annotations
 
+from typing import Literal
+
+from pydantic import Field
+
+from qplan.core.fastdownward import run_fd
 from qplan.core.records import SearchStats
-from qplan.planners.base import Outcome, Planner, PlanningTask
-from qplan.planners.fd import run_fd
+from qplan.planners.base import Outcome, Planner, PlannerOptions, PlanningTask
+
+
+class ClassicalOptions(PlannerOptions):
+    search: Literal["astar", "wastar", "gbfs"] = Field("gbfs", description="Fast Downward search (set by the name)")
+    heuristic: Literal["lmcut", "ff", "cg", "blind"] = Field("lmcut", description="heuristic (set by the name)")
 
 
 class ClassicalPlanner(Planner):
-    needs_model = False
+    Options = ClassicalOptions
+    problem_kinds = frozenset({"pddl"})
 
-    def solve(self, task: PlanningTask) -> Outcome:
+    def kind_refusal(self, kind: str, where: str) -> str:
+        return f"{self.name} runs Fast Downward, which reads only PDDL; {where} is a {kind} task: use bfs or an LLM planner"
+
+    def search(self, task: PlanningTask) -> Outcome:
         problem = task.problem
-        result = run_fd(problem.domain_path, problem.problem_path,
-                        str(self.options["search"]), str(self.options["heuristic"]))
+        result = run_fd(problem.domain_path, problem.problem_path, self.opts.search, self.opts.heuristic)
         stats = SearchStats(expanded=result.expanded, generated=result.generated,
                             evaluated=result.evaluated, search_time_s=result.search_time_s)
         wmq = max(result.evaluated - 1, 0)

@@ -9,8 +9,12 @@ oracle, stopping at the first refused action.
 
 from __future__ import annotations
 
+from typing import Literal
+
+from pydantic import Field
+
 from qplan.planners.base import Outcome, PlanningTask
-from qplan.planners.llm_base import LLMPlanner, Unparseable
+from qplan.planners.llm_base import LLMOptions, LLMPlanner, Unparseable
 from qplan.planners.prompts import example, render
 
 VARIANTS = {  # name -> (system template, example kind, description variant)
@@ -21,12 +25,17 @@ VARIANTS = {  # name -> (system template, example kind, description variant)
 }
 
 
+class IOOptions(LLMOptions):
+    variant: Literal["io", "io-p", "io-cot", "io-cot-p"] = Field("io", description="which I/O prompt (set by the name)")
+
+
 class InputOutput(LLMPlanner):
-    def solve(self, task: PlanningTask) -> Outcome:
+    Options = IOOptions
+
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
-        template, kind, variant = VARIANTS[self.name]
-        style = getattr(getattr(self.world, "_renderer", None), "style", "generic")
-        system = render(template, domain=self.domain_text(variant), example=example(style, kind))
+        template, kind, variant = VARIANTS[self.opts.variant]
+        system = render(template, domain=self.domain_text(variant), example=example(self.view.style, kind))
         start = self.oracle.initial_state
         user = render("io_user", start=self.state_text(start), goal=self.goal_text())
         messages = [{"role": "system", "content": system}, {"role": "user", "content": user}]
@@ -37,7 +46,7 @@ class InputOutput(LLMPlanner):
             self.record_step(feedback=str(exc), data={"unparseable": True})
             return Outcome(status="no_plan", steps=1, failure_mode="unparseable", error=f"unreadable plan: {exc}")
         rollout = self.oracle.rollout(plan)
-        reached = rollout.failed_index is None and self.oracle.is_goal(rollout.final_state)
+        reached = rollout.reached_goal
         self.record_step(proposal=plan, executed=rollout.actions, failed_index=rollout.failed_index,
                          feedback=rollout.error, reached_goal=reached)
         if reached:

@@ -4,17 +4,17 @@ format-feedback re-prompts, and recording each call in the trace."""
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable
-from typing import TypeVar
+from typing import Literal, TypeVar
 
-from qplan.core.errors import UsageError
+from pydantic import Field, field_validator
+
 from qplan.core.records import LLMCallEvent, StepEvent
-from qplan.planners.base import Planner, PlanningTask
+from qplan.planners.base import Planner, PlannerOptions, PlanningTask
 from qplan.planners.parsing import ParseError, parse_action_list
 from qplan.planners.prompts import render
 
 T = TypeVar("T")
 FORMAT_RETRIES = 3
-RENDER_MODES = ("text", "llm")
 
 
 class Unparseable(Exception):
@@ -25,62 +25,62 @@ class Unparseable(Exception):
         self.reply = reply
 
 
-def option(options: dict, name: str, default, cast: Callable = str):
-    value = options.get(name, default)
-    try:
-        return cast(value)
-    except (TypeError, ValueError):
-        raise UsageError(f"planner option {name}={value!r} is not a valid {cast.__name__}") from None
+class LLMOptions(PlannerOptions):
+    temperature: float = Field(0.7, ge=0, description="sampling temperature of every call")
+    render: Literal["text", "llm"] = Field(
+        "text", description="text: qplan's own state descriptions; llm: the model translates facts to prose")
+    max_tokens: int | None = Field(None, ge=1, description="cap on each reply's length (the provider's default)")
+    format_retries: int = Field(FORMAT_RETRIES, ge=0, description="re-prompts for an unreadable answer")
+
+    @field_validator("max_tokens", mode="before")
+    @classmethod
+    def _empty_is_default(cls, value: object) -> object:
+        return None if value == "" else value
 
 
 class LLMPlanner(Planner):
-    """Base of the planners that ask a model.
+    """Base of the planners that ask a model."""
 
-    Options: temperature (0.7), render (text | llm), max_tokens, format_retries (3).
-    """
-
+    Options = LLMOptions
     needs_model = True
 
     def start(self, task: PlanningTask) -> None:
-        if task.llm is None or task.model is None:
-            raise UsageError(f"planner {self.name} needs a model: pass --model")
         self.task = task
         self.oracle = task.oracle
-        self.world = task.oracle.world
-        self.temperature = option(self.options, "temperature", 0.7, float)
-        max_tokens = self.options.get("max_tokens")
-        self.max_tokens = None if max_tokens in (None, "") else option(self.options, "max_tokens", 0, int)
-        self.render_mode = option(self.options, "render", "text")
-        if self.render_mode not in RENDER_MODES:
-            raise UsageError(f"render must be one of {', '.join(RENDER_MODES)}, not {self.render_mode!r}")
-        self.max_format_retries = option(self.options, "format_retries", FORMAT_RETRIES, int)
-        self.format_retries = 0
-        self.step_index = 0
+        self.view = task.view
         self._state_text: dict[Hashable, str] = {}
         self._goal_text: str | None = None
 
+    @property
+    def step_index(self) -> int:
+        return self.progress.step
+
+    @step_index.setter
+    def step_index(self, value: int) -> None:
+        self.progress.step = value
+
     # -- text of the problem ---------------------------------------------------
     def domain_text(self, variant: str = "") -> str:
-        return "Description of the world:\n" + self.world.describe_domain(variant)
+        return "Description of the world:\n" + self.view.describe_domain(variant)
 
     def state_text(self, state: Hashable) -> str:
         if state not in self._state_text:
-            if self.render_mode == "llm":
-                self._state_text[state] = self._llm_render("render_state", self.world.state_facts(state))
+            if self.opts.render == "llm":
+                self._state_text[state] = self._llm_render("render_state", self.view.state_facts(state))
             else:
-                self._state_text[state] = self.world.describe_state(state)
+                self._state_text[state] = self.view.describe_state(state)
         return self._state_text[state]
 
     def goal_text(self) -> str:
         if self._goal_text is None:
-            if self.render_mode == "llm":
-                self._goal_text = self._llm_render("render_goal", self.world.goal_facts())
+            if self.opts.render == "llm":
+                self._goal_text = self._llm_render("render_goal", self.view.goal_facts())
             else:
-                self._goal_text = self.world.describe_goal()
+                self._goal_text = self.view.describe_goal()
         return self._goal_text
 
     def _llm_render(self, template: str, facts: list[str]) -> str:
-        objects = sorted(getattr(getattr(self.world, "problem", None), "objects", {}))
+        objects = self.view.objects()
         messages = [
             {"role": "system", "content": render("render_system", domain=self.domain_text())},
             {"role": "user", "content": render(template, facts=", ".join(facts), objects=", ".join(objects))},
@@ -90,7 +90,7 @@ class LLMPlanner(Planner):
 
     def read_actions(self, text: str, markers: tuple[str, ...]) -> list[str]:
         """The actions after a marker, read the way this world writes actions."""
-        return parse_action_list(text, markers, finder=self.world.find_actions)
+        return parse_action_list(text, markers, finder=self.view.find_actions)
 
     @staticmethod
     def bullet(actions: list[str]) -> str:
@@ -98,8 +98,9 @@ class LLMPlanner(Planner):
 
     # -- model calls -----------------------------------------------------------
     def complete(self, messages: list[dict[str, str]], purpose: str, attempt: int = 0) -> str:
-        done = self.task.llm.complete(messages, self.task.model, temperature=self.temperature, seed=self.task.seed,
-                                      max_tokens=self.max_tokens, metadata={"problem": self.task.problem.key})
+        done = self.task.llm.complete(messages, self.task.model, temperature=self.opts.temperature,
+                                      seed=self.task.seed, max_tokens=self.opts.max_tokens,
+                                      metadata={"problem": self.task.problem.key})
         self.oracle.record(LLMCallEvent(
             model=done.model, purpose=purpose, step=self.step_index, attempt=attempt, messages=messages,
             text=done.text, prompt_tokens=done.prompt_tokens, completion_tokens=done.completion_tokens,
@@ -111,7 +112,7 @@ class LLMPlanner(Planner):
         """Call the model and parse its answer; an unreadable answer gets up to
         ``format_retries`` (3) short format reminders. Returns (parsed value, reply, the
         conversation including the reply)."""
-        retries = self.max_format_retries
+        retries = self.opts.format_retries
         conversation = list(messages)
         for attempt in range(retries + 1):
             reply = self.complete(conversation, purpose, attempt)
@@ -121,7 +122,7 @@ class LLMPlanner(Planner):
             except ParseError as exc:
                 if attempt == retries:
                     raise Unparseable(str(exc), reply) from None
-                self.format_retries += 1
+                self.progress.format_retries += 1
                 conversation = conversation + [{"role": "user", "content": render(
                     "format_feedback", problem=str(exc), format=answer_format)}]
         raise AssertionError("unreachable")

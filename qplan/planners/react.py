@@ -13,8 +13,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
+from qplan.core.search import backtrack
 from qplan.planners.base import Outcome, PlanningTask
-from qplan.planners.bfs import backtrack
 from qplan.planners.llm_base import LLMPlanner, Unparseable
 from qplan.planners.parsing import ParseError, marked_text, parse_state_id
 from qplan.planners.prompts import render
@@ -25,7 +25,7 @@ ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
 class ReAct(LLMPlanner):
     reflect = False
 
-    def solve(self, task: PlanningTask) -> Outcome:
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
         start = self.oracle.initial_state
         lessons: list[str] = []
@@ -98,7 +98,7 @@ class Reflexion(ReAct):
 
 
 class ReActSelect(LLMPlanner):
-    def solve(self, task: PlanningTask) -> Outcome:
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
         start = self.oracle.initial_state
         states: list[Hashable] = [start]

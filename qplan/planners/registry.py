@@ -1,11 +1,14 @@
-"""The explicit name -> planner table. Modules are imported only when a planner is built,
-so choosing one planner never loads another's dependencies."""
+"""The explicit name -> planner table. A planner's module is imported on first use of its
+name; planner modules import nothing heavy (the LLM layer loads when a client is built)."""
 
 from __future__ import annotations
 
 import difflib
 import importlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+from pydantic.fields import FieldInfo
 
 from qplan.core.errors import UnknownPlannerError
 from qplan.planners.base import Planner
@@ -13,17 +16,35 @@ from qplan.planners.base import Planner
 
 @dataclass(frozen=True)
 class PlannerSpec:
+    """A registered name: where its class lives and the options the name fixes.
+
+    Capabilities (needs a model, problem kinds) and the options a user may set are declared by
+    the planner class itself; ``preset`` holds what the name stands for (``classical:astar-ff``
+    is the classical planner with search=astar, heuristic=ff).
+    """
+
     name: str
     module: str
     cls: str
-    needs_model: bool
     family: str
     description: str
-    options: dict[str, object] = field(default_factory=dict)
-    pddl_only: bool = False
-    # True for a planner that changes what it does with the budget left; its success at a
-    # smaller budget cannot be read off a run at a larger one.
-    budget_aware: bool = False
+    preset: dict[str, object] = field(default_factory=dict)
+
+    def planner_class(self) -> type[Planner]:
+        return getattr(importlib.import_module(self.module), self.cls)
+
+    @property
+    def needs_model(self) -> bool:
+        return self.planner_class().needs_model
+
+    def create(self, options: Mapping[str, object] | None = None) -> Planner:
+        """The planner with the name's preset and a run's ``options`` (unknown keys are refused)."""
+        return self.planner_class()(self.name, {**self.preset, **(options or {})})
+
+    def option_fields(self) -> dict[str, FieldInfo]:
+        """The options a user may set with ``-o`` (the preset's are fixed by the name)."""
+        fields = self.planner_class().Options.model_fields
+        return {k: v for k, v in fields.items() if k not in self.preset}
 
 
 _SEARCH_WORDS = {"astar": "A*", "wastar": "weighted A* (w=3)", "gbfs": "greedy best-first"}
@@ -35,43 +56,39 @@ def _classical(search: str, heuristic: str, name: str | None = None) -> PlannerS
         name=name or f"classical:{search}-{heuristic}",
         module="qplan.planners.classical",
         cls="ClassicalPlanner",
-        needs_model=False,
         family="classical",
         description=f"Fast Downward, {_SEARCH_WORDS[search]} with the {_HEURISTIC_WORDS[heuristic]} heuristic; "
         "WMQ = evaluated states - 1",
-        options={"search": search, "heuristic": heuristic},
-        pddl_only=True,
+        preset={"search": search, "heuristic": heuristic},
     )
 
 
-def _llm(name: str, module: str, cls: str, family: str, description: str, **options: object) -> PlannerSpec:
-    return PlannerSpec(name=name, module=f"qplan.planners.{module}", cls=cls, needs_model=True, family=family,
-                       description=description, options=options)
+def _llm(name: str, module: str, cls: str, family: str, description: str, **preset: object) -> PlannerSpec:
+    return PlannerSpec(name=name, module=f"qplan.planners.{module}", cls=cls, family=family,
+                       description=description, preset=preset)
 
 
 PLANNERS: dict[str, PlannerSpec] = {
-    "bfs": PlannerSpec(name="bfs", module="qplan.planners.search", cls="BreadthFirst", needs_model=False,
-                       family="search", description="breadth-first search through the oracle: every transition "
+    "bfs": PlannerSpec(name="bfs", module="qplan.planners.bfs", cls="BreadthFirst", family="search", description="breadth-first search through the oracle: every transition "
                        "it tries is a WMQ; works on any world model, cooking included"),
     "boomerang": _llm("boomerang", "boomerang", "Boomerang", "generative",
                       "the model proposes whole plans from the start; failures come back as feedback"),
     "toi-bfs": _llm("toi-bfs", "toi", "ToIBFS", "heuristic",
-                    "Tree of Interaction, beam search: the model proposes k actions and rates states", k=2, beam=2),
+                    "Tree of Interaction, beam search: the model proposes k actions and rates states"),
     "toi-dfs": _llm("toi-dfs", "toi", "ToIDFS", "heuristic",
-                    "Tree of Interaction, depth-first: children rated below the threshold are pruned",
-                    k=2, threshold="maybe"),
+                    "Tree of Interaction, depth-first: children rated below the threshold are pruned"),
     "react": _llm("react", "react", "ReAct", "interactive", "one action at a time from the current state"),
     "react-select": _llm("react-select", "react", "ReActSelect", "interactive",
                          "one action at a time from any visited state the model chooses"),
     "reflexion": _llm("reflexion", "react", "Reflexion", "interactive",
                       "ReAct that reflects and restarts from the start when it cycles"),
-    "io": _llm("io", "io", "InputOutput", "non-interactive", "one call writes the whole plan"),
+    "io": _llm("io", "io", "InputOutput", "non-interactive", "one call writes the whole plan", variant="io"),
     "io-p": _llm("io-p", "io", "InputOutput", "non-interactive",
-                 "I/O with action descriptions reworded for block-on-block moves"),
+                 "I/O with action descriptions reworded for block-on-block moves", variant="io-p"),
     "io-cot": _llm("io-cot", "io", "InputOutput", "non-interactive",
-                   "I/O with step-by-step state tracking"),
+                   "I/O with step-by-step state tracking", variant="io-cot"),
     "io-cot-p": _llm("io-cot-p", "io", "InputOutput", "non-interactive",
-                     "I/O+CoT with reworded actions and the goal repeated after every step"),
+                     "I/O+CoT with reworded actions and the goal repeated after every step", variant="io-cot-p"),
     "classical": _classical("gbfs", "lmcut", name="classical"),
     "classical:astar-lmcut": _classical("astar", "lmcut"),
     "classical:astar-ff": _classical("astar", "ff"),
@@ -95,8 +112,6 @@ def spec(name: str) -> PlannerSpec:
     return PLANNERS[key]
 
 
-def create(name: str, options: dict[str, object] | None = None) -> Planner:
-    """Build the planner; ``options`` override the registry's defaults for this run."""
-    found = spec(name)
-    module = importlib.import_module(found.module)
-    return getattr(module, found.cls)(found.name, **{**found.options, **(options or {})})
+def create(name: str, options: Mapping[str, object] | None = None) -> Planner:
+    """Build the named planner with a run's ``options``."""
+    return spec(name).create(options)

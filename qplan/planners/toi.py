@@ -6,19 +6,21 @@ new state sure / maybe / impossible. ``toi-bfs`` keeps the best ``beam`` states 
 beam and the new children each iteration; ``toi-dfs`` pops the newest state from a stack and
 pushes the children rated at or above ``threshold``, best on top.
 
-Options: ``k`` (2), ``beam`` (2, BFS), ``threshold`` (maybe, DFS), ``temperature``, ``render``.
-One iteration is one decision of ``--max-steps``.
+Options (see ``qplan planners --details``): ``k``, ``beam`` (BFS), ``threshold`` (DFS) and the
+LLM planners' common ones. One iteration is one decision of ``--max-steps``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Hashable
 from dataclasses import dataclass
+from typing import Literal
 
-from qplan.core.errors import UsageError
+from pydantic import Field
+
 from qplan.planners.base import Outcome, PlanningTask
-from qplan.planners.llm_base import LLMPlanner, Unparseable, option
-from qplan.planners.parsing import RATINGS, parse_rating
+from qplan.planners.llm_base import LLMOptions, LLMPlanner, Unparseable
+from qplan.planners.parsing import parse_rating
 from qplan.planners.prompts import render
 
 SCORE = {"sure": 2, "maybe": 1, "impossible": 0}
@@ -41,12 +43,25 @@ class Node:
         return actions[::-1]
 
 
+class ToIOptions(LLMOptions):
+    k: int = Field(2, ge=1, description="actions the model proposes per state")
+
+
+class ToIBFSOptions(ToIOptions):
+    beam: int = Field(2, ge=1, description="states kept on the beam each iteration")
+
+
+class ToIDFSOptions(ToIOptions):
+    threshold: Literal["sure", "maybe", "impossible"] = Field(
+        "maybe", description="children rated below this are pruned")
+
+
 class TreeOfInteraction(LLMPlanner):
+    Options = ToIOptions
+
     def start(self, task: PlanningTask) -> None:
         super().start(task)
-        self.k = option(self.options, "k", 2, int)
-        if self.k < 1:
-            raise UsageError("k must be at least 1")
+        self.k = self.opts.k
         self._propose_system = render("toi_propose_system", domain=self.domain_text())
         self._rate_system = render("toi_rate_system", domain=self.domain_text())
         self._ratings: dict[Hashable, str] = {}
@@ -110,13 +125,15 @@ class TreeOfInteraction(LLMPlanner):
 
 
 class ToIBFS(TreeOfInteraction):
+    Options = ToIBFSOptions
+
     def update_beam(self, pool: list[Node], width: int) -> list[Node]:
         ranked = sorted(pool, key=self._rank)
         return [n for n in ranked if n.rating != "impossible"][:width] or ranked[:width]
 
-    def solve(self, task: PlanningTask) -> Outcome:
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
-        beam_width = option(self.options, "beam", 2, int)
+        beam_width = self.opts.beam
         root = self.node(self.oracle.initial_state)
         if self.oracle.is_goal(root.state):
             return Outcome(status="solved", plan=[])
@@ -147,7 +164,6 @@ class ToIBFS(TreeOfInteraction):
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
                        error=f"the search did not reach the goal within {task.max_steps} iterations")
 
-
     @staticmethod
     def _rank(node: Node) -> tuple:
         # Best rating first; then states not expanded yet; then the newest, so the search moves on.
@@ -155,11 +171,11 @@ class ToIBFS(TreeOfInteraction):
 
 
 class ToIDFS(TreeOfInteraction):
-    def solve(self, task: PlanningTask) -> Outcome:
+    Options = ToIDFSOptions
+
+    def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
-        threshold = option(self.options, "threshold", "maybe")
-        if threshold not in RATINGS:
-            raise UsageError(f"threshold must be one of {', '.join(RATINGS)}, not {threshold!r}")
+        threshold = self.opts.threshold
         root = self.node(self.oracle.initial_state)
         if self.oracle.is_goal(root.state):
             return Outcome(status="solved", plan=[])

@@ -20,9 +20,9 @@ import heapq
 import itertools
 
 from qplan.core.errors import PlannerFailure
+from qplan.core.search import backtrack
 from qplan.domains.cooking.state import COOK_STEPS, CUTS, CookingState, kind
 from qplan.domains.cooking.world import CookingWorld
-from qplan.planners.bfs import backtrack
 
 
 class _Pruned:

@@ -13,6 +13,7 @@ import random
 from pathlib import Path
 
 from qplan.core.errors import InputFileError
+from qplan.data import shipped_domains
 from qplan.domains.cooking.state import ITEM_TYPES, STATION_TYPES, kind
 from qplan.domains.cooking.world import CookingTask, CookingWorld, Fact
 
@@ -21,7 +22,7 @@ FAMILIES = ("base_cook", "base_cut", "cook_patties", "cut_lettuces", "cook_then_
 SHORTEST = {"base_cook": 4, "base_cut": 3, "cook_patties": 12, "cut_lettuces": 13, "cook_then_cut": 11,
             "cut_then_cook": 11, "lettuce_only_burger": 14, "cheese_burger": 18, "assemble_one_by_one": 15,
             "assemble_parallel": 15}
-FAMILY_DIR = Path(__file__).resolve().parents[3] / "domains" / "cooking"
+FAMILY_DIR = shipped_domains() / "cooking"
 TABLE_ONLY_DISTRACTORS = ("cheese_burger",)
 
 
@@ -162,7 +163,7 @@ def generate_cooking(count: int, seed: int, out: str | Path, progress=None) -> d
         entries[name] = {"family": family, "seed": problem_seed, "optimal_length": len(plan)}
         if progress:
             progress(index + 1, count)
-    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "breadth-first search",
+    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "A* with an admissible heuristic",
             "problems": entries}
     (folder / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
     return meta

@@ -203,6 +203,14 @@ class CookingWorld:
     def describe_domain(self, variant: str = "") -> str:
         return DESCRIPTION.read_text().strip() + "\n\nThe task: " + self.task.text
 
+    style = "cooking"
+
+    def objects(self) -> list[str]:
+        return sorted(self._objects)
+
+    def paper_action_form(self, action: str) -> str:
+        return action  # the paper's Robotouille prompts wrote actions as these sentences
+
     def action_names(self) -> list[str]:
         return [name for name, _, _ in TEMPLATES]
 

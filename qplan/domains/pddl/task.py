@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from qplan.core.actions import format_action
 from qplan.core.errors import InputFileError, PDDLError
-from qplan.domains.actions import format_action
 from qplan.domains.pddl.sexpr import SExpr, parse
 
 Atom = tuple[str, ...]

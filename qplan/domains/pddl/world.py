@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 
+from qplan.core.actions import atom_text, find_actions, format_action, split_action
 from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
-from qplan.domains.actions import atom_text, format_action, split_action
 from qplan.domains.pddl.task import (
     Atom,
     Domain,
@@ -136,10 +136,15 @@ class PDDLWorld:
     def action_names(self) -> list[str]:
         return sorted(self._schemas)
 
+    def objects(self) -> list[str]:
+        return sorted(self._objects)
+
+    @property
+    def style(self) -> str:
+        return self._renderer.style
+
     def find_actions(self, text: str) -> list[str]:
         """Actions written in a piece of a model's answer, as written (the oracle canonicalises)."""
-        from qplan.planners.parsing import find_actions
-
         return find_actions(text, self.action_names())
 
     def paper_action_form(self, action: str) -> str:
@@ -159,10 +164,6 @@ class PDDLWorld:
     @cached_property
     def _objects(self) -> dict[str, str]:
         return {**self.domain.constants, **self.problem.objects}
-
-    def successor_without_pddlgym(self, state: PDDLState, action: str) -> PDDLState:
-        """Our own STRIPS transition (used to cross-check pddlgym in tests)."""
-        return self._by_text[action].apply(state)
 
     @cached_property
     def _gym(self):

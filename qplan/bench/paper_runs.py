@@ -11,8 +11,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from qplan.bench.run import RunOptions, run_planner
 from qplan.domains.load import load_problem
-from qplan.planners.run import RunOptions, run_planner
 
 
 @dataclass

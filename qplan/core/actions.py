@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Collection
 
 from qplan.core.errors import ActionSyntaxError
 
@@ -51,3 +52,46 @@ def to_ipc(action: str) -> str:
 def atom_text(atom: tuple[str, ...]) -> str:
     """``("on", "a", "b")`` -> ``on(a,b)``; a nullary atom is just its name."""
     return f"{atom[0]}({','.join(atom[1:])})" if len(atom) > 1 else atom[0]
+
+
+# -- actions inside free text (a model's answer) -------------------------------------
+
+_DECOR = re.compile(r"[*_`#>]+")
+_LIST_MARK = re.compile(r"^\s*(?:[-*•+]|\(?\d+[.):]|step\s*\d+\s*[:.)-]?|action\s*\d+\s*[:.)-])\s*", re.I)
+_CALL_IN_TEXT = re.compile(r"(?<![\w\-])[A-Za-z][\w\-]*\([\w\-:,\s]*\)")
+_IPC_IN_TEXT = re.compile(r"\(\s*[A-Za-z][\w\-]*(?:\s+[\w\-:]+)*\s*\)")
+_BARE_PIECE = re.compile(r"^[A-Za-z][\w\-]*(?:\s+[\w\-:]+){0,6}$")
+
+
+def clean_text(text: str) -> str:
+    """Text without markdown emphasis, headings and quotes."""
+    return _DECOR.sub("", text)
+
+
+def _name(action: str) -> str:
+    return re.match(r"\(?\s*([A-Za-z][\w\-]*)", action).group(1).lower()
+
+
+def find_actions(segment: str, known_names: Collection[str] = ()) -> list[str]:
+    """Actions in a piece of text, in order.
+
+    Call forms ``stack(a,b)`` and IPC forms ``(stack a b)`` are picked out of any prose;
+    only when there are none are comma- or line-separated bare words (``stack a b``) used.
+    With ``known_names``, bare words must start with a known action name, and pieces naming
+    no known action are dropped if any piece does (a lone ``fly(a)`` is kept, to be refused).
+    """
+    segment = clean_text(segment)
+    known = {n.lower() for n in known_names}
+    found = [m.group(0).strip() for m in re.finditer(f"{_CALL_IN_TEXT.pattern}|{_IPC_IN_TEXT.pattern}", segment)]
+    if not found:
+        for raw_line in re.split(r"[\n;]|->|→", segment):
+            for piece in raw_line.split(","):
+                piece = _LIST_MARK.sub("", piece).strip().rstrip(".").strip()
+                # Bare words are an action only when they start with an action's name.
+                if piece and _BARE_PIECE.match(piece) and (not known or _name(piece) in known):
+                    found.append(piece)
+    if known:
+        named = [a for a in found if _name(a) in known]
+        if named:
+            found = named
+    return found

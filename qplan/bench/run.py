@@ -2,27 +2,28 @@
 
 from __future__ import annotations
 
-import random
 import time
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import qplan
-from qplan.core.errors import BudgetExhausted, QplanError, UsageError
-from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
+from qplan.core.errors import QplanError, UsageError
+from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
+from qplan.core.oracle import BudgetedOracle
+from qplan.core.plans import check_plan
+from qplan.core.problem import LoadedProblem
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
-from qplan.domains.load import LoadedProblem
 from qplan.planners import registry
 from qplan.planners.base import Outcome, PlanningTask
 
 
 @dataclass
 class RunOptions:
-    budget: int | None = 20
+    budget: int | None = DEFAULT_BUDGET
     seed: int = 0
     accounting: str = "unique"
-    max_steps: int = 20
+    max_steps: int = DEFAULT_MAX_STEPS
     model: str | None = None
     cache: str = "on"
     api_base: str | None = None
@@ -48,7 +49,8 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
 
 def options_from_config(config: dict[str, object], cache: str = "only") -> RunOptions:
     return RunOptions(budget=config.get("budget"), seed=int(config.get("seed", 0)),
-                      accounting=str(config.get("accounting", "unique")), max_steps=int(config.get("max_steps", 20)),
+                      accounting=str(config.get("accounting", "unique")),
+                      max_steps=int(config.get("max_steps", DEFAULT_MAX_STEPS)),
                       model=config.get("model"), cache=cache, api_base=config.get("api_base"),
                       planner_options=dict(config.get("planner_options") or {}))
 
@@ -62,35 +64,29 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     """
     options = options or RunOptions()
     spec = registry.spec(planner_name)
-    if spec.needs_model and not options.model:
-        raise UsageError(f"planner {spec.name} needs a model: pass --model")
-    if spec.pddl_only and problem.kind != "pddl":
-        raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {problem.key} is a "
-                         f"{problem.kind} task: use bfs or an LLM planner")
-    planner = registry.create(spec.name, options.planner_options)
+    planner = spec.create(options.planner_options)
+    reason = planner.cannot_run(problem.kind, options.model, problem.key)
+    if reason:
+        raise UsageError(reason)
+    model = options.model if planner.needs_model else None
     run_id = uuid.uuid4().hex[:12]
-    trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,
-                  model=options.model if spec.needs_model else None, run_id=run_id,
+    trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name, model=model, run_id=run_id,
                   config=run_config(problem, spec.name, options))
     oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
     if listener:
         oracle.subscribe(listener)
     llm = None
-    if spec.needs_model:
+    if planner.needs_model:
         from qplan.llm.client import LLMClient, LLMSettings
 
         llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
                         run_id=run_id)
-    task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
-                        model=options.model if spec.needs_model else None, llm=llm,
-                        rng=random.Random(options.seed))
+    task = PlanningTask(problem=problem.info(), oracle=oracle, seed=options.seed, max_steps=options.max_steps,
+                        model=model, llm=llm)
 
     started = time.perf_counter()
     try:
         outcome = planner.solve(task)
-    except BudgetExhausted as exc:
-        outcome = Outcome(status="budget_exhausted", error=str(exc), failure_mode="budget_exhausted",
-                          steps=getattr(planner, "step_index", 0) + 1)
     except UsageError:
         raise
     except QplanError as exc:
@@ -99,14 +95,12 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
 
     wmq = oracle.wmq if outcome.external_wmq is None else outcome.external_wmq
     status = outcome.status
-    reached = False
-    if outcome.plan:
-        reached, rollout = plan_reaches_goal(problem.world, outcome.plan)
-        if status == "solved" and not reached:
-            status = "error"
-            outcome.error = outcome.error or f"the returned plan does not reach the goal (step {rollout.failed_index})"
-    elif problem.world.is_goal(oracle.initial_state) and status == "solved":
-        reached = True
+    # Every plan is judged by the world itself, whatever the planner says of it.
+    verdict = check_plan(problem.world, outcome.plan)
+    reached = verdict.valid
+    if status == "solved" and not reached:
+        status = "error"
+        outcome.error = outcome.error or f"the returned plan does not reach the goal ({verdict.summary()})"
     within = options.budget is None or wmq <= options.budget
     if status == "solved" and not within:
         status = "budget_exhausted"
@@ -119,7 +113,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         problem_path=str(problem.problem_path),
         domain=problem.domain_name,
         planner=spec.name,
-        model=options.model if spec.needs_model else None,
+        model=model,
         success=success,
         status=status,
         plan=outcome.plan,
@@ -137,7 +131,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         error=outcome.error,
         failure_mode=outcome.failure_mode if not success else None,
         steps=outcome.steps,
-        format_retries=int(getattr(planner, "format_retries", 0)),
+        format_retries=outcome.format_retries,
         search_stats=outcome.search_stats,
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,

@@ -13,9 +13,9 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from qplan.core.actions import format_action, split_action
 from qplan.core.errors import PlannerFailure
 from qplan.core.wheels import wheel_file
-from qplan.domains.actions import format_action, split_action
 
 SEARCHES = {
     "astar": "astar({h})",

@@ -57,8 +57,8 @@ class RerunCheck:
 
 def rerun(trace: Trace) -> RerunCheck:
     """Execute the trace's run again with ``--cache only`` and list every difference."""
+    from qplan.bench.run import options_from_config, run_planner
     from qplan.domains.load import load_problem
-    from qplan.planners.run import options_from_config, run_planner
 
     config = trace.config
     if not config.get("problem_path"):
