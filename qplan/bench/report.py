@@ -91,7 +91,8 @@ def rich_table(rows: list[Row], reference: bool = False):
     return table
 
 
-def html_page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report") -> str:
+def html_page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
+              extra: str = "") -> str:
     """One page, no external references: tables inline, figures as data URIs."""
     head = "".join(f"<th>{html.escape(t)}</th>" for _, t in COLUMNS)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(v)}</td>" for v in values) + "</tr>"
@@ -109,4 +110,4 @@ def html_page(rows: list[Row], images: list[Path], reference: bool, title: str =
             f"<style>{style}</style></head><body><h1>{html.escape(title)}</h1>"
             f"<p>Success means the goal was reached within the WMQ budget.</p>"
             f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-            f"{''.join(figures)}</body></html>\n")
+            f"{''.join(figures)}{extra}</body></html>\n")

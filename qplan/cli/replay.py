@@ -20,12 +20,25 @@ def replay(
     full: Annotated[bool, typer.Option("--full", help="Show every message of each LLM call, not only the last.")] = False,
     rerun: Annotated[bool, typer.Option("--rerun", help="Run it again with --cache only and check it reproduces exactly.")] = False,
     json_out: opt.Json = False,
+    graph: Annotated[Path | None, typer.Option("--graph", help="Draw the explored state graph into FILE.svg, .png or .dot.")] = None,
+    graph_limit: Annotated[int, typer.Option("--graph-limit", min=1, help="Most states drawn; bigger graphs keep the plan path and its neighbourhood.")] = 40,
 ) -> None:
     """Re-render a run: queries, answers, LLM prompts and replies, feedback."""
     from qplan.bench.replay import load_trace
     from qplan.bench.replay import rerun as rerun_trace
 
+    if graph is not None:
+        from qplan.bench.graph import check_format
+
+        check_format(graph)  # a wrong suffix fails before the trace is read
     trace = load_trace(trace_file)
+    if graph is not None:
+        from qplan.bench.graph import draw_trace
+
+        written = draw_trace(trace, graph, graph_limit)
+        message = written.message(graph)
+        typer.echo(f"qplan: {message}" if message else f"wrote {written.path}", err=True)
+        return
     if rerun:
         check = rerun_trace(trace)
         if json_out:

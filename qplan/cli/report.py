@@ -23,6 +23,8 @@ def report(
     html_file: Annotated[Path | None, typer.Option("--html", help="Write one self-contained HTML report.")] = None,
     reference: Annotated[str | None, typer.Option("--reference", help="'paper': add the paper's numbers.")] = None,
     paper_runs: Annotated[Path | None, typer.Option("--paper-runs", help="The paper's recorded runs folder, for reference curves.")] = None,
+    graphs: Annotated[Path | None, typer.Option("--graphs", help="Draw each run's explored graph into this folder, with a page per problem.")] = None,
+    graph_limit: Annotated[int, typer.Option("--graph-limit", min=1, help="Most states drawn per graph.")] = 40,
 ) -> None:
     """Success within budget, WMQ, optimality, LLM calls, tokens and cost per domain x planner x model."""
     from qplan.bench.metrics import table
@@ -51,6 +53,19 @@ def report(
     else:
         print(json_text(rows, with_reference), end="")
 
+    section = ""
+    if graphs is not None:
+        from qplan.bench.graph_pages import draw_runs, report_section
+
+        pages = draw_runs(run_dirs, graphs, graph_limit)
+        if pages.dot_missing:
+            typer.echo(f"qplan: Graphviz 'dot' is not installed (apt-get install graphviz): wrote only .dot "
+                       f"layout sources to {graphs}", err=True)
+        else:
+            typer.echo(f"wrote {sum(r.image is not None for r in pages.runs)} graphs to {graphs} "
+                       f"(one page per problem, listed in {pages.index})", err=True)
+        if html_file is not None:
+            section = report_section(pages, html_file)
     if plots is not None or html_file is not None:
         from qplan.bench.plots import write_plots
         from qplan.bench.reference import recorded_curves
@@ -62,5 +77,5 @@ def report(
             typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
         if html_file is not None:
             html_file.parent.mkdir(parents=True, exist_ok=True)
-            html_file.write_text(html_page(rows, images, with_reference))
+            html_file.write_text(html_page(rows, images, with_reference, extra=section))
             typer.echo(f"wrote {html_file}", err=True)

@@ -1,0 +1,177 @@
+"""``qplan report --graphs DIR``: one explored-graph picture per run and one page per problem.
+
+Each problem's page puts its planners side by side (inline SVG, so hovering a state shows its
+facts); ``index.html`` lists the problems; the main HTML report links both.
+"""
+
+from __future__ import annotations
+
+import html
+import os
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from qplan.bench.graph import DEFAULT_LIMIT, draw_trace, dot_available
+from qplan.bench.replay import load_trace
+from qplan.core.errors import QplanError
+from qplan.core.records import RunResult
+
+STYLE = ("body{font-family:sans-serif;margin:2em;color:#222}.runs{display:flex;flex-wrap:wrap;gap:1em;"
+         "align-items:flex-start}figure{margin:0;border:1px solid #ccc;padding:.5em;max-width:100%;overflow:auto}"
+         "figcaption{font-size:13px;margin-bottom:.4em}td,th{border:1px solid #ccc;padding:3px 8px;"
+         "vertical-align:top;font-size:13px}table{border-collapse:collapse}img.thumb{max-width:220px;max-height:160px}")
+
+
+@dataclass
+class RunGraph:
+    result: RunResult
+    image: Path | None  # the picture written (a .dot file when Graphviz is missing)
+    note: str | None = None  # why there is no picture
+
+    @property
+    def label(self) -> str:
+        r = self.result
+        return r.planner + (f" ({r.model})" if r.model else "") + (f" seed {r.seed}" if r.seed else "")
+
+    @property
+    def summary(self) -> str:
+        r = self.result
+        return f"{r.status}, WMQ {r.wmq}, plan of {r.plan_length} steps"
+
+
+@dataclass
+class GraphPages:
+    folder: Path
+    runs: list[RunGraph]
+    dot_missing: bool
+
+    def problems(self) -> dict[str, list[RunGraph]]:
+        out: dict[str, list[RunGraph]] = {}
+        for run in self.runs:
+            out.setdefault(run.result.problem, []).append(run)
+        return out
+
+    def page(self, problem: str) -> Path:
+        return self.folder / f"{slug(problem)}.html"
+
+    @property
+    def index(self) -> Path:
+        return self.folder / "index.html"
+
+
+def slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.-]+", "_", text.removesuffix(".pddl").removesuffix(".json")).strip("_") or "run"
+
+
+def trace_of(run_dir: Path, result: RunResult) -> Path | None:
+    """Where qplan bench wrote the trace of ``result`` in ``run_dir``."""
+    from qplan.bench.runner import RunSpec
+
+    if not result.problem_path:
+        return None
+    spec = RunSpec(result.problem_path, None, result.planner, result.model, result.seed)
+    path = run_dir / "traces" / spec.trace_name()
+    return path if path.is_file() else None
+
+
+def draw_runs(run_dirs: Iterable[str | Path], folder: str | Path, max_states: int = DEFAULT_LIMIT) -> GraphPages:
+    """Draw every run of ``run_dirs`` into ``folder`` and write the per-problem pages."""
+    from qplan.bench.results import iter_results
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    runs: list[RunGraph] = []
+    used: set[Path] = set()
+    for run_dir in map(Path, run_dirs):
+        results = run_dir / "results.jsonl" if run_dir.is_dir() else run_dir
+        base = results.parent
+        for result in iter_results(results):
+            runs.append(_draw(base, result, folder, max_states, used))
+    pages = GraphPages(folder, runs, dot_missing=not dot_available())
+    for problem, group in pages.problems().items():
+        pages.page(problem).write_text(problem_page(problem, group, folder))
+    pages.index.write_text(index_page(pages))
+    return pages
+
+
+def _draw(base: Path, result: RunResult, folder: Path, max_states: int, used: set[Path]) -> RunGraph:
+    trace_path = trace_of(base, result)
+    if trace_path is None:
+        return RunGraph(result, None, "no trace in the run folder (the run ended before writing one)")
+    name = slug(result.planner + (f"-{result.model}" if result.model else "") + f"-s{result.seed}")
+    target = folder / slug(result.problem) / f"{name}.svg"
+    copy = 1
+    while target in used:  # the same run in two run folders: keep both pictures
+        copy += 1
+        target = target.with_name(f"{name}-{copy}.svg")
+    used.add(target)
+    try:
+        written = draw_trace(load_trace(trace_path), target, max_states)
+    except QplanError as exc:
+        return RunGraph(result, None, str(exc))
+    note = None if not written.dot_missing else "Graphviz 'dot' is missing: only the layout source was written"
+    return RunGraph(result, written.path, note)
+
+
+def _svg_inline(path: Path) -> str:
+    text = path.read_text()
+    start = text.find("<svg")
+    return text[start:] if start >= 0 else ""
+
+
+def problem_page(problem: str, runs: list[RunGraph], folder: Path) -> str:
+    figures = []
+    for run in runs:
+        caption = f"<figcaption><b>{html.escape(run.label)}</b>: {html.escape(run.summary)}</figcaption>"
+        if run.image is not None and run.image.suffix == ".svg":
+            body = _svg_inline(run.image)
+        elif run.image is not None:
+            rel = os.path.relpath(run.image, folder)
+            body = f'<p>{html.escape(run.note or "")}: <a href="{html.escape(rel)}">{html.escape(rel)}</a></p>'
+        else:
+            body = f"<p>{html.escape(run.note or 'no picture')}</p>"
+        figures.append(f'<figure class="run-graph">{caption}{body}</figure>')
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{html.escape(problem)}</title>'
+            f"<style>{STYLE}</style></head><body><h1>{html.escape(problem)}: explored graphs</h1>"
+            f"<p>One picture per run; hover over a state for its facts, over an edge for what it changed. "
+            f'<a href="index.html">All problems</a></p><div class="runs">{"".join(figures)}</div></body></html>\n')
+
+
+def index_page(pages: GraphPages) -> str:
+    rows = []
+    for problem, group in pages.problems().items():
+        link = f'<a href="{html.escape(pages.page(problem).name)}">{html.escape(problem)}</a>'
+        runs = "; ".join(f"{html.escape(r.label)}: {html.escape(r.summary)}" for r in group)
+        rows.append(f"<tr><td>{link}</td><td>{runs}</td></tr>")
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>explored graphs</title>'
+            f"<style>{STYLE}</style></head><body><h1>Explored graphs</h1>"
+            f"<table><thead><tr><th>problem</th><th>runs</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            f"</body></html>\n")
+
+
+def report_section(pages: GraphPages, html_file: Path) -> str:
+    """The HTML report's section: per problem, a thumbnail per planner, linked to its page."""
+    here = html_file.resolve().parent
+
+    def rel(path: Path) -> str:
+        return html.escape(os.path.relpath(path.resolve(), here))
+
+    rows = []
+    for problem, group in pages.problems().items():
+        cells = []
+        for run in group:
+            if run.image is not None and run.image.suffix == ".svg":
+                picture = (f'<a href="{rel(run.image)}"><img class="thumb graph" style="max-width:220px;max-height:160px" alt="{html.escape(run.label)}" '
+                           f'src="{rel(run.image)}"></a>')
+            else:
+                picture = html.escape(run.note or "no picture")
+            cells.append(f"<td style=\"text-align:left\"><b>{html.escape(run.label)}</b><br>{html.escape(run.summary)}<br>{picture}</td>")
+        page = f'<a href="{rel(pages.page(problem))}">{html.escape(problem)}</a>'
+        rows.append(f"<tr><td>{page}</td>{''.join(cells)}</tr>")
+    missing = ("<p>Graphviz 'dot' was not installed: only layout sources (.dot) were written.</p>"
+               if pages.dot_missing else "")
+    return (f'<section id="graphs"><h2>Explored graphs</h2><p>Each problem links to a page with its planners '
+            f'side by side (<a href="{rel(pages.index)}">all problems</a>).</p>{missing}'
+            f"<table><tbody>{''.join(rows)}</tbody></table></section>")
