@@ -153,7 +153,7 @@ def explored_graph(trace: Trace) -> ExploredGraph:
         wmq = max(int(data.get("evaluated", 0)) - 1, 0)
         notes.append(f"Fast Downward searched outside the oracle and reports only counts: expanded "
                      f"{data.get('expanded')}, generated {data.get('generated')}, evaluated {data.get('evaluated')} "
-                     f"states (WMQ {wmq}); the states of its plan were not recorded")
+                     f"states (WMQ {wmq});\nthe states of its plan were not recorded")
     plan_states = [0]
     for action in plan:
         edge = first.get((plan_states[-1], action))
@@ -165,7 +165,7 @@ def explored_graph(trace: Trace) -> ExploredGraph:
         notes.append(f"the plan could be followed through the recorded queries for {len(plan_states) - 1} "
                      f"of its {len(plan)} steps")
     goal = plan_states[-1] if solved and len(plan_states) == len(plan) + 1 and not counts_only else None
-    title = f"{trace.planner} on {trace.problem}" + (f" ({trace.model})" if trace.model else "")
+    title = f"{trace.planner} on {trace.problem}" + (f"\nmodel {trace.model}" if trace.model else "")
     return ExploredGraph(title=title, states=trace.states, edges=edges, plan=plan, plan_states=plan_states,
                          goal=goal, solved=solved, wmq=wmq, accounting=trace.accounting, notes=notes,
                          counts_only=counts_only)
@@ -276,7 +276,7 @@ def to_dot(graph: ExploredGraph):
         _draw_plan_only(dot, graph)
         return dot
     kept = graph.kept if graph.kept is not None else set(range(len(graph.states)))
-    on_plan = set(graph.plan_states)
+    on_plan = set(graph.plan_states) if len(graph.plan_states) > 1 else set()
     dead, leaves = graph.dead_ends(), graph.leaves()
     for sid in sorted(kept):
         _state_node(dot, graph, sid, sid in on_plan, sid in dead, sid in leaves)
@@ -363,16 +363,24 @@ def _change(before: list[str], after: list[str]) -> str:
 def _caption(graph: ExploredGraph) -> str:
     queries = sum(len(e.queries) for e in graph.edges)
     status = "solved" if graph.solved else "not solved"
-    lines = [f"{graph.title}: {status}, WMQ {graph.wmq} ({graph.accounting}), {len(graph.states)} states, "
-             f"{queries} queries ({sum(len(e.queries) for e in graph.repeats())} repeats, "
-             f"{sum(len(e.queries) for e in graph.refused())} refused), plan of {len(graph.plan)} steps"]
+    before = sum(1 for e in graph.refused() if not e.queries)
+    unasked = f"; {before} actions refused before asking" if before else ""
+    lines = [graph.title,
+             f"{status}, WMQ {graph.wmq} ({graph.accounting}); {len(graph.states)} states, {queries} queries "
+             f"({sum(len(e.queries) for e in graph.repeats())} repeated, {sum(len(e.queries) for e in graph.refused())} "
+             f"refused{unasked}); plan of {len(graph.plan)} steps"]
     if not graph.counts_only:
-        lines.append("thick blue: the returned plan; dotted grey: a query asked again (free under unique); "
-                     "dashed red: refused (not counted under unique); grey box: dead end (only refusals from it); "
-                     "dashed outline: never expanded")
+        kinds = {e.kind for e in graph.edges}
+        legend = ["thick blue: the plan"] if len(graph.plan_states) > 1 else []
+        legend += ["dotted grey: asked again" + (" (free)" if graph.accounting == "unique" else "")] if "repeat" in kinds else []
+        legend += ["dashed red: refused" + (" (free)" if graph.accounting == "unique" else "")] if "refused" in kinds else []
+        legend += ["grey box: dead end (only refusals)"] if graph.dead_ends() else []
+        legend += ["dashed outline: never expanded"] if graph.leaves() else []
+        if legend:
+            lines.append("; ".join(legend))
     lines += graph.notes
     if graph.left_out:
-        lines.append(graph.left_out)
+        lines += graph.left_out.split("; ", 1)
     return "\n".join(lines)
 
 

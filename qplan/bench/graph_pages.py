@@ -100,7 +100,8 @@ def _draw(base: Path, result: RunResult, folder: Path, max_states: int, used: se
     trace_path = trace_of(base, result)
     if trace_path is None:
         return RunGraph(result, None, "no trace in the run folder (the run ended before writing one)")
-    name = slug(result.planner + (f"-{result.model}" if result.model else "") + f"-s{result.seed}")
+    model = result.model.rsplit("/", 1)[-1].removesuffix(".jsonl") if result.model else ""
+    name = slug(result.planner + (f"-{model}" if model else "") + f"-s{result.seed}")
     target = folder / slug(result.problem) / f"{name}.svg"
     copy = 1
     while target in used:  # the same run in two run folders: keep both pictures
