@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from qplan.bench.graph import DEFAULT_LIMIT, draw_trace, dot_available
+from qplan.bench.graph import DEFAULT_LIMIT, dot_available, draw_trace
 from qplan.bench.replay import load_trace
 from qplan.core.errors import QplanError
 from qplan.core.records import RunResult
@@ -21,7 +21,8 @@ from qplan.core.records import RunResult
 STYLE = ("body{font-family:sans-serif;margin:2em;color:#222}.runs{display:flex;flex-wrap:wrap;gap:1em;"
          "align-items:flex-start}figure{margin:0;border:1px solid #ccc;padding:.5em;max-width:100%;overflow:auto}"
          "figcaption{font-size:13px;margin-bottom:.4em}td,th{border:1px solid #ccc;padding:3px 8px;"
-         "vertical-align:top;font-size:13px}table{border-collapse:collapse}img.thumb{max-width:220px;max-height:160px}")
+         "vertical-align:top;font-size:13px}table{border-collapse:collapse}img.thumb{max-width:320px;max-height:200px}"
+         ".run-graph svg{max-width:calc(50vw - 5em);height:auto}.run-graph{max-width:calc(50vw - 3em)}")
 
 
 @dataclass
@@ -33,7 +34,8 @@ class RunGraph:
     @property
     def label(self) -> str:
         r = self.result
-        return r.planner + (f" ({r.model})" if r.model else "") + (f" seed {r.seed}" if r.seed else "")
+        model = r.model.rsplit("/", 1)[-1] if r.model else None  # the full name is in the picture's caption
+        return r.planner + (f" ({model})" if model else "") + (f" seed {r.seed}" if r.seed else "")
 
     @property
     def summary(self) -> str:
@@ -164,7 +166,7 @@ def report_section(pages: GraphPages, html_file: Path) -> str:
         cells = []
         for run in group:
             if run.image is not None and run.image.suffix == ".svg":
-                picture = (f'<a href="{rel(run.image)}"><img class="thumb graph" style="max-width:220px;max-height:160px" alt="{html.escape(run.label)}" '
+                picture = (f'<a href="{rel(run.image)}"><img class="thumb graph" style="max-width:320px;max-height:200px" alt="{html.escape(run.label)}" '
                            f'src="{rel(run.image)}"></a>')
             else:
                 picture = html.escape(run.note or "no picture")
