@@ -2,9 +2,11 @@
 and the whole thing rendered by a real browser (headless Chromium) where one is installed."""
 
 import json
+import os
 import re
 import shutil
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from html.parser import HTMLParser
 from pathlib import Path
@@ -46,9 +48,10 @@ class Links(HTMLParser):
             self.imgs.append(attrs["src"])
 
 
-@pytest.fixture
-def report(tmp_path):
-    """A real bench of three planners on two problems, reported with --graphs and --html."""
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """A real bench of three planners on two problems, reported with --graphs and --html (once per module)."""
+    tmp_path = tmp_path_factory.mktemp("graph-report")
     if not dot_available():
         pytest.skip("Graphviz 'dot' is not installed (apt-get install graphviz; make install does)")
     folder = problem_folder(tmp_path, count=2)
@@ -133,3 +136,18 @@ def test_the_html_report_and_the_problem_pages_render_their_graphs_in_chromium(r
             continue
         seen = rendered(browser, problem_page, tmp_path)
         assert seen["svgs"] == len(PLANNERS) and seen["drawn"] == len(PLANNERS), problem_page
+
+
+def test_report_graphs_without_dot_write_layout_sources_and_say_so_once(report):
+    tmp_path, _, _ = report
+    empty = tmp_path / "no-programs"
+    empty.mkdir()
+    env = {**os.environ, "PATH": str(empty), "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    out = subprocess.run([sys.executable, "-m", "qplan", "report", str(tmp_path / "run"), "--graphs",
+                          str(tmp_path / "g2"), "--format", "csv"], capture_output=True, text=True, env=env, timeout=120)
+    lines = [line for line in out.stderr.splitlines() if line.strip()]
+    assert out.returncode == 0 and len(lines) == 1, out.stderr
+    assert "Graphviz 'dot' is not installed" in lines[0]
+    assert len(list((tmp_path / "g2").glob("*/*.dot"))) == 6 and not list((tmp_path / "g2").glob("*/*.svg"))
+    page = next(p for p in (tmp_path / "g2").glob("*.html") if p.name != "index.html").read_text()
+    assert "only the layout source was written" in page and ".dot" in page
