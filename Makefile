@@ -31,9 +31,9 @@ demo: install
 	$(BIN)/qplan bench $(DEMO_PROBLEMS) --planner boomerang,toi-dfs,classical --model local/gemma3-270m \
 	  --budget 20 --max-steps 3 -o max_tokens=200 -o format_retries=1 --out $(DEMO_OUT)/run
 	$(BIN)/qplan report $(DEMO_OUT)/run --format markdown --reference paper \
-	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
+	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html --graphs $(DEMO_OUT)/graphs
 	$(BIN)/qplan llm stats
-	@echo "results, traces, figures and report.html in $(DEMO_OUT)/"
+	@echo "results, traces, figures, explored graphs and report.html in $(DEMO_OUT)/"
 
 bench: install
 	cd benchmarks && ../$(BIN)/python help_time.py

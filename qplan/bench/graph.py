@@ -385,7 +385,7 @@ def _caption(graph: ExploredGraph) -> str:
 
 
 def _escape(text: str) -> str:
-    # Graphviz reads backslash sequences in labels and tooltips: keep the text literal, lines as \l.
+    # Graphviz reads backslash sequences in labels and tooltips: double real backslashes, keep line breaks.
     return text.replace("\\", "\\\\").replace("\n", "\\n")
 
 
