@@ -9,9 +9,11 @@ STAMP := $(VENV)/.installed
 install: $(STAMP)
 
 $(STAMP): pyproject.toml
+	command -v dot >/dev/null || (apt-get update && apt-get install -y graphviz)
+	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs]'
 	touch $(STAMP)
 
 test: install
@@ -29,9 +31,9 @@ demo: install
 	$(BIN)/qplan bench $(DEMO_PROBLEMS) --planner boomerang,toi-dfs,classical --model local/gemma3-270m \
 	  --budget 20 --max-steps 3 -o max_tokens=200 -o format_retries=1 --out $(DEMO_OUT)/run
 	$(BIN)/qplan report $(DEMO_OUT)/run --format markdown --reference paper \
-	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
+	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html --graphs $(DEMO_OUT)/graphs
 	$(BIN)/qplan llm stats
-	@echo "results, traces, figures and report.html in $(DEMO_OUT)/"
+	@echo "results, traces, figures, explored graphs and report.html in $(DEMO_OUT)/"
 
 bench: install
 	cd benchmarks && ../$(BIN)/python help_time.py
