@@ -9,8 +9,12 @@ STAMP := $(VENV)/.installed
 install: $(STAMP)
 
 $(STAMP): pyproject.toml
-	command -v dot >/dev/null || (apt-get update && apt-get install -y graphviz)
-	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
+	@# Graphviz lays out the explored-graph pictures; Chromium renders the HTML report in its test.
+	@# Both come from Debian's packages (root installs them; others are told what is missing).
+	command -v dot >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz) \
+	  || echo "make install: could not install graphviz (dot); graphs are written as .dot files only" >&2
+	command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
+	  || echo "make install: could not install chromium; the HTML-in-a-browser tests will skip" >&2
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs]'
