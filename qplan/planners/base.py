@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from qplan.core.oracle import BudgetedOracle
+from qplan.core.order import ActionOrder
 from qplan.core.records import SearchStats, Status
 from qplan.domains.load import LoadedProblem
 
@@ -23,6 +24,8 @@ class PlanningTask:
     model: str | None = None
     llm: object | None = None  # qplan.llm.client.LLMClient for planners that need a model
     rng: random.Random = field(default_factory=random.Random)
+    # In which order actions taken without asking the model are offered (sorted by default).
+    action_order: ActionOrder = field(default_factory=ActionOrder)
 
 
 @dataclass
@@ -49,8 +52,11 @@ class Planner(ABC):
     needs_model: ClassVar[bool] = False
 
     def __init__(self, name: str, **options: object):
+        from qplan.planners.profiles import apply_profile
+
         self.name = name
-        self.options = options
+        # ``profile=paper`` fills in the options of the paper's code; explicit options win.
+        self.options = apply_profile(name, options)
 
     @abstractmethod
     def solve(self, task: PlanningTask) -> Outcome: ...

@@ -9,7 +9,9 @@ sequence passed through and that feedback; the conversation keeps every earlier 
 Options: ``parse`` = ``tolerant`` (default) or ``paper``. ``paper`` reads answers exactly as
 the paper's code did (first "Action Sequence:" line split on ", ", each action compared
 verbatim with pddlgym's spelling such as ``stack(a:default,b:default)``, goal checked only
-after the whole sequence, no format re-prompts), which reproduces its recorded runs.
+after the whole sequence, no format re-prompts), which reproduces its recorded runs; prompts
+then spell actions the same way. ``stop_at_goal`` (default: true, false with ``parse=paper``)
+says whether a rollout stops as soon as it reaches the goal. ``profile=paper`` sets both.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from qplan.core.errors import UsageError
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
 from qplan.planners.parsing import paper_sequence
+from qplan.planners.profiles import flag
 from qplan.planners.prompts import render
 
 MARKERS = ("Action Sequence", "Actions", "Action Plan", "Plan")
@@ -32,6 +35,9 @@ class Boomerang(LLMPlanner):
             raise UsageError(f"boomerang parse must be tolerant or paper, not {self.parse_mode!r}")
         if self.parse_mode == "paper" and not hasattr(self.world, "paper_action_form"):
             raise UsageError("parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem")
+        self.paper_spelling = self.parse_mode == "paper"
+        # The paper's code checked the goal only after the whole sequence; unset, parse=paper implies it.
+        self.stop_at_goal = flag(self.options, "stop_at_goal", self.parse_mode != "paper")
         start = self.oracle.initial_state
         messages = [{"role": "system", "content": render("boomerang_system", domain=self.domain_text())},
                     {"role": "user", "content": self.first_prompt()}]
@@ -76,7 +82,7 @@ class Boomerang(LLMPlanner):
                 return steps, index, self.refusal(action, index, valid, answer.error), False
             state = answer.next_state
             steps.append((answer.action, state))
-            if self.parse_mode != "paper" and self.oracle.is_goal(state):
+            if self.stop_at_goal and self.oracle.is_goal(state):
                 return steps, None, None, True
         if self.oracle.is_goal(state):
             return steps, None, None, True
@@ -87,15 +93,15 @@ class Boomerang(LLMPlanner):
 
     def refusal(self, action: str, index: int, valid: list[str], reason: str) -> str:
         return (f"The action {action} at index {index} (step {index + 1}) could not be carried out: {reason}. "
-                f"The actions that were valid at that point: {', '.join(valid) or 'none'}.")
+                f"The actions that were valid at that point: {', '.join(self.spelled(valid)) or 'none'}.")
 
     def first_prompt(self) -> str:
         start = self.oracle.initial_state
         return render("boomerang_first", start=self.state_text(start),
-                      valid=self.bullet(self.oracle.valid_actions(start)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(start))), goal=self.goal_text())
 
     def retry_prompt(self, feedback: str, steps) -> str:
         start = self.oracle.initial_state
         visited = "\n".join(f"{action}:\n{self.state_text(state)}" for action, state in steps) or "(none)"
         return render("boomerang_retry", feedback=feedback, visited=visited, start=self.state_text(start),
-                      valid=self.bullet(self.oracle.valid_actions(start)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(start))), goal=self.goal_text())

@@ -1,18 +1,30 @@
-"""Replaying the paper's recorded Boomerang runs through qplan and comparing outcomes.
+"""Replaying the paper's recorded runs through qplan and comparing outcomes.
 
 Each transcript line holds the model's responses for one PlanBench problem and the recorded
-outcome (reached goal, edges expanded = WMQ). Running ``boomerang`` with the recorded model
-``replay/<transcripts>`` must reproduce them.
+outcome (reached goal, edges expanded = WMQ, nodes, plan). Running a planner with the
+recorded model ``replay/<transcripts>`` (and, for ToI, the recorded order of offered
+actions) must reproduce them: Boomerang with ``parse=paper``, the others with
+``profile=paper``.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+import threading
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from qplan.core.errors import TranscriptError
+from qplan.core.order import RecordedOrder
+from qplan.domains.actions import format_action, split_action
 from qplan.domains.load import load_problem
 from qplan.planners.run import RunOptions, run_planner
+
+# Which planner recorded each shared transcripts file (by the start of its name).
+PLANNER_OF_FILE = {"boomerang": "boomerang", "react": "react", "toi_dfs": "toi-dfs", "toi_bfs": "toi-bfs"}
+
+_rows: dict[str, list[dict]] = {}
+_lock = threading.Lock()
 
 
 @dataclass
@@ -25,23 +37,110 @@ class Replayed:
     status: str
     llm_calls: int
     responses: int
+    recorded_nodes: int | None = None
+    nodes: int | None = None
+    recorded_plan: list[str] | None = None
+    plan: list[str] = field(default_factory=list)
+    error: str | None = None
+    order_misses: int = 0
 
     @property
     def matches(self) -> bool:
+        """Goal and WMQ as recorded: the figure the faithfulness check reports."""
         return self.goal == self.recorded_goal and self.wmq == self.recorded_wmq
+
+    @property
+    def exact(self) -> bool:
+        """Goal, WMQ, nodes, every recorded response used, and the plan of a success, as recorded."""
+        same_nodes = self.recorded_nodes is None or self.nodes == self.recorded_nodes
+        same_plan = self.recorded_plan is None or not self.goal or self.plan == self.recorded_plan
+        return self.matches and same_nodes and same_plan and self.llm_calls == self.responses
+
+
+def read_transcripts(path: str | Path) -> list[dict]:
+    key = str(path)
+    with _lock:
+        if key not in _rows:
+            p = Path(path)
+            if not p.is_file():
+                raise TranscriptError(f"transcript file not found: {p}")
+            try:
+                _rows[key] = [json.loads(line) for line in p.read_text().splitlines() if line.strip()]
+            except ValueError as exc:
+                raise TranscriptError(f"{p}: not a JSON-lines transcripts file ({exc})") from None
+        return _rows[key]
+
+
+def planner_of(transcripts: str | Path) -> str:
+    name = Path(transcripts).name
+    for prefix, planner in PLANNER_OF_FILE.items():
+        if name.startswith(prefix):
+            return planner
+    raise TranscriptError(f"cannot tell which planner recorded {name}; pass the planner")
+
+
+def canonical(action: str) -> str:
+    name, args = split_action(action)
+    return format_action(name, args)
+
+
+def offered_orders(row: dict) -> list[list[str]]:
+    """Every order of offered actions a recorded ToI run shows: the actions of its
+    ``[Skip LLM]`` entries, and the valid actions its proposal prompts listed."""
+    orders = []
+    for call in row.get("calls") or []:
+        if call.get("skip"):
+            actions = call.get("actions") or []
+        elif "PROPOSAL" in str(call.get("kind", "")) and "Valid Actions:" in str(call.get("prompt", "")):
+            block = call["prompt"].split("Valid Actions:", 1)[1]
+            actions = []
+            for line in block.splitlines()[1:]:
+                if not line.startswith("- "):
+                    break
+                actions.append(line[2:].strip())
+        else:
+            continue
+        try:
+            orders.append([canonical(a) for a in actions])
+        except ValueError:
+            continue  # a listing that is not actions tells nothing about the order
+    return orders
+
+
+def recorded_order(transcripts: str | Path, problem_key: str) -> RecordedOrder:
+    """The offered-action orders the recorded run of ``problem_key`` used (none: all sorted)."""
+    for row in read_transcripts(transcripts):
+        if str(row.get("problem")) == problem_key:
+            return RecordedOrder(offered_orders(row))
+    raise TranscriptError(f"transcript {transcripts} has no run of problem {problem_key}")
+
+
+def replay_row(row: dict, transcripts: Path, planbench_blocksworld: Path, planner: str, options: dict,
+               action_order: str = "recorded") -> Replayed:
+    problem = load_problem(planbench_blocksworld / row["problem"])
+    order = recorded_order(transcripts, problem.key) if action_order == "recorded" else action_order
+    run = RunOptions(budget=None, max_steps=20, model=f"replay/{transcripts}", cache="off",
+                     planner_options=dict(options), action_order=order)
+    result, trace = run_planner(problem, planner, run)
+    with_translations = options.get("render") == "llm" and "responses_with_translations" in row
+    responses = row["responses_with_translations"] if with_translations else row["responses"]
+    return Replayed(problem=row["problem"], recorded_goal=bool(row["reached_goal"]),
+                    recorded_wmq=int(row["total_edges_expanded"]), goal=result.status == "solved",
+                    wmq=result.wmq, status=result.status, llm_calls=result.llm_calls, responses=len(responses),
+                    recorded_nodes=row.get("total_nodes_expanded"), nodes=len(trace.states),
+                    recorded_plan=row.get("actual_plan") and [canonical(a) for a in row["actual_plan"]],
+                    plan=list(result.plan), error=result.error,
+                    order_misses=getattr(order, "misses", 0))
 
 
 def replay_transcripts(transcripts: Path, planbench_blocksworld: Path, parse: str = "paper",
-                       limit: int | None = None) -> list[Replayed]:
-    rows = [json.loads(line) for line in transcripts.read_text().splitlines() if line.strip()][:limit]
-    out = []
-    for row in rows:
-        problem = load_problem(planbench_blocksworld / row["problem"])
-        options = RunOptions(budget=None, max_steps=20, model=f"replay/{transcripts}", cache="off",
-                             planner_options={"parse": parse})
-        result, _ = run_planner(problem, "boomerang", options)
-        out.append(Replayed(problem=row["problem"], recorded_goal=bool(row["reached_goal"]),
-                            recorded_wmq=int(row["total_edges_expanded"]), goal=result.status == "solved",
-                            wmq=result.wmq, status=result.status, llm_calls=result.llm_calls,
-                            responses=len(row["responses"])))
-    return out
+                       limit: int | None = None, planner: str | None = None, options: dict | None = None,
+                       action_order: str = "recorded") -> list[Replayed]:
+    """Replay every line (or the first ``limit``). ``options`` are the planner options
+    (default: Boomerang's ``parse``); ``action_order`` is ``recorded`` or ``sorted``."""
+    planner = planner or planner_of(transcripts)
+    if options is None:
+        options = {"parse": parse} if planner == "boomerang" else {"profile": "paper"}
+    rows = read_transcripts(transcripts)[:limit]
+    return [replay_row(row, Path(transcripts), planbench_blocksworld, planner, options, action_order)
+            for row in rows]

@@ -92,6 +92,12 @@ class LLMPlanner(Planner):
         """The actions after a marker, read the way this world writes actions."""
         return parse_action_list(text, markers, finder=self.world.find_actions)
 
+    def spelled(self, actions: list[str]) -> list[str]:
+        """Actions as prompts show them: pddlgym's spelling when the paper's strict reading is on."""
+        if getattr(self, "paper_spelling", False):
+            return [self.world.paper_action_form(a) for a in actions]
+        return list(actions)
+
     @staticmethod
     def bullet(actions: list[str]) -> str:
         return "\n".join(f"- {a}" for a in actions) if actions else "(none)"
@@ -99,7 +105,8 @@ class LLMPlanner(Planner):
     # -- model calls -----------------------------------------------------------
     def complete(self, messages: list[dict[str, str]], purpose: str, attempt: int = 0) -> str:
         done = self.task.llm.complete(messages, self.task.model, temperature=self.temperature, seed=self.task.seed,
-                                      max_tokens=self.max_tokens, metadata={"problem": self.task.problem.key})
+                                      max_tokens=self.max_tokens,
+                                      metadata={"problem": self.task.problem.key, "render": self.render_mode})
         self.oracle.record(LLMCallEvent(
             model=done.model, purpose=purpose, step=self.step_index, attempt=attempt, messages=messages,
             text=done.text, prompt_tokens=done.prompt_tokens, completion_tokens=done.completion_tokens,

@@ -13,11 +13,15 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
+from qplan.core.errors import UsageError
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.bfs import backtrack
 from qplan.planners.llm_base import LLMPlanner, Unparseable
+from qplan.planners.paper_reading import paper_action
 from qplan.planners.parsing import ParseError, marked_text, parse_state_id
+from qplan.planners.profiles import flag, pick
 from qplan.planners.prompts import render
+from qplan.planners.reprompt import Reasker, error_line
 
 ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
 
@@ -25,37 +29,59 @@ ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
 class ReAct(LLMPlanner):
     reflect = False
 
+    def start(self, task: PlanningTask) -> None:
+        super().start(task)
+        self.paper_spelling = pick(self.options, "parse", "tolerant", ("tolerant", "paper")) == "paper"
+        if self.paper_spelling and not hasattr(self.world, "paper_action_form"):
+            raise UsageError("parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem")
+        self.shortest_plan = pick(self.options, "plan", "path", ("path", "shortest")) == "shortest"
+        retry = pick(self.options, "retry", "conversation", ("conversation", "fresh"))
+        carry = flag(self.options, "carry_feedback", False)
+        self.reasker = (Reasker(self, self.max_format_retries + 1, retry, carry)
+                        if retry == "fresh" or carry else None)
+
     def solve(self, task: PlanningTask) -> Outcome:
         self.start(task)
         start = self.oracle.initial_state
         lessons: list[str] = []
         messages = self.fresh_conversation(lessons)
         state, path, visited = start, [], {start}
+        edges: dict[Hashable, list[tuple[str, Hashable]]] = {}
         feedback = ""
         for step in range(task.max_steps):
             self.step_index = step
             if self.oracle.is_goal(state):
-                return Outcome(status="solved", plan=path, steps=step)
-            messages = messages + [{"role": "user", "content": self.observation(state, feedback)}]
-            try:
-                action, _, messages = self.ask(
-                    messages, lambda t: self.read_actions(t, ("Action",))[0],
-                    "act", ACTION_FORMAT)
-            except Unparseable as exc:
-                messages = messages + [{"role": "assistant", "content": exc.reply}]
-                feedback = f"Observation: no action could be read from your answer ({exc}).\n"
-                self.record_step(feedback=feedback.strip(), data={"unparseable": True})
-                continue
+                return Outcome(status="solved", plan=self.plan(path, edges, start, state), steps=step)
+            observation = self.observation(state, feedback)
+            if self.reasker is not None:
+                before = messages
+                action, messages = self.reasker.decide(
+                    "act", lambda error: before + [{"role": "user", "content": error_line(error) + observation}],
+                    self.action_reader(state), ACTION_FORMAT, chat=True)
+                if action is None:
+                    feedback = ""
+                    self.record_step(feedback="no usable action after every attempt", data={"unparseable": True})
+                    continue
+            else:
+                messages = messages + [{"role": "user", "content": observation}]
+                try:
+                    action, _, messages = self.ask(messages, self.action_reader(state), "act", ACTION_FORMAT)
+                except Unparseable as exc:
+                    messages = messages + [{"role": "assistant", "content": exc.reply}]
+                    feedback = f"Observation: no action could be read from your answer ({exc}).\n"
+                    self.record_step(feedback=feedback.strip(), data={"unparseable": True})
+                    continue
             answer = self.oracle.query(state, action)
             if not answer.ok:
                 feedback = f"Observation: {answer.action} was refused: {answer.error}.\n"
                 self.record_step(proposal=[action], failed_index=0, feedback=feedback.strip())
                 continue
+            edges.setdefault(state, []).append((answer.action, answer.next_state))
             state = answer.next_state
             path.append(answer.action)
             self.record_step(proposal=[action], executed=[answer.action], reached_goal=self.oracle.is_goal(state))
             if self.oracle.is_goal(state):
-                return Outcome(status="solved", plan=path, steps=step + 1)
+                return Outcome(status="solved", plan=self.plan(path, edges, start, state), steps=step + 1)
             if self.reflect and state in visited:
                 lessons.append(self.reflection(messages))
                 self.record_step(feedback="cycle: reset to the start", data={"lesson": lessons[-1]})
@@ -67,6 +93,17 @@ class ReAct(LLMPlanner):
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
                        error=f"the goal was not reached within {task.max_steps} decisions")
 
+    def plan(self, path: list[str], edges, start: Hashable, goal: Hashable) -> list[str]:
+        """The actions taken, or (``plan=shortest``) the fewest explored actions from the start."""
+        return shortest_path(edges, start, goal) if self.shortest_plan else path
+
+    def action_reader(self, state: Hashable):
+        if self.paper_spelling:
+            valid = self.oracle.valid_actions(state)
+            spelled = dict(zip(self.spelled(valid), valid, strict=True))
+            return lambda text: paper_action(text, spelled)
+        return lambda text: self.read_actions(text, ("Action",))[0]
+
     def fresh_conversation(self, lessons: list[str]) -> list[dict[str, str]]:
         system = render("react_system", domain=self.domain_text())
         if lessons:
@@ -75,7 +112,7 @@ class ReAct(LLMPlanner):
 
     def observation(self, state: Hashable, feedback: str) -> str:
         return render("react_step", feedback=feedback, state=self.state_text(state),
-                      valid=self.bullet(self.oracle.valid_actions(state)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(state))), goal=self.goal_text())
 
     def reflection(self, messages: list[dict[str, str]]) -> str:
         conversation = messages + [{"role": "user", "content": render("reflexion_reflect")}]

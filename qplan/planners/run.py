@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import qplan
 from qplan.core.errors import BudgetExhausted, QplanError, UsageError
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
+from qplan.core.order import ActionOrder
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
 from qplan.planners import registry
@@ -28,6 +29,9 @@ class RunOptions:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    # The order of offered actions: "sorted", "recorded" (from the replay/ model's transcripts),
+    # "recorded:<transcripts.jsonl>", or a qplan.core.order.ActionOrder.
+    action_order: object = "sorted"
 
 
 def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
@@ -43,6 +47,8 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
         "model": options.model,
         "api_base": options.api_base,
         "planner_options": dict(options.planner_options),
+        "action_order": options.action_order if isinstance(options.action_order, str)
+        else getattr(options.action_order, "name", "custom"),
     }
 
 
@@ -50,7 +56,28 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
     return RunOptions(budget=config.get("budget"), seed=int(config.get("seed", 0)),
                       accounting=str(config.get("accounting", "unique")), max_steps=int(config.get("max_steps", 20)),
                       model=config.get("model"), cache=cache, api_base=config.get("api_base"),
-                      planner_options=dict(config.get("planner_options") or {}))
+                      planner_options=dict(config.get("planner_options") or {}),
+                      action_order=str(config.get("action_order") or "sorted"))
+
+
+def resolve_action_order(order: object, model: str | None, problem: LoadedProblem) -> ActionOrder:
+    """The order source a run is given; recorded orders come from a transcripts file."""
+    if isinstance(order, ActionOrder):
+        return order
+    text = str(order or "sorted")
+    if text == "sorted":
+        return ActionOrder()
+    if text == "recorded" or text.startswith("recorded:"):
+        path = text.partition(":")[2]
+        if not path:
+            if not model or not model.startswith("replay/"):
+                raise UsageError("action order 'recorded' reads the orders from the replay/ model's transcripts: "
+                                 "pass --model replay/<transcripts.jsonl> or use recorded:<transcripts.jsonl>")
+            path = model.removeprefix("replay/")
+        from qplan.planners.faithfulness import recorded_order
+
+        return recorded_order(path, problem.key)
+    raise UsageError(f"unknown action order {text!r}; choose sorted, recorded or recorded:<transcripts.jsonl>")
 
 
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
@@ -68,6 +95,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {problem.key} is a "
                          f"{problem.kind} task: use bfs or an LLM planner")
     planner = registry.create(spec.name, options.planner_options)
+    action_order = resolve_action_order(options.action_order, options.model, problem)
     run_id = uuid.uuid4().hex[:12]
     trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,
                   model=options.model if spec.needs_model else None, run_id=run_id,
@@ -83,7 +111,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
                         run_id=run_id)
     task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
                         model=options.model if spec.needs_model else None, llm=llm,
-                        rng=random.Random(options.seed))
+                        rng=random.Random(options.seed), action_order=action_order)
 
     started = time.perf_counter()
     try:

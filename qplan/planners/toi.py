@@ -7,7 +7,8 @@ beam and the new children each iteration; ``toi-dfs`` pops the newest state from
 pushes the children rated at or above ``threshold``, best on top.
 
 Options: ``k`` (2), ``beam`` (2, BFS), ``threshold`` (maybe, DFS), ``temperature``, ``render``.
-One iteration is one decision of ``--max-steps``.
+One iteration is one decision of ``--max-steps``. ``profile=paper`` sets the options with
+which the search follows the paper's published code (qplan.planners.profiles lists them).
 """
 
 from __future__ import annotations
@@ -18,8 +19,11 @@ from dataclasses import dataclass
 from qplan.core.errors import UsageError
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
-from qplan.planners.parsing import RATINGS, parse_rating
+from qplan.planners.paper_reading import paper_actions, paper_rating
+from qplan.planners.parsing import RATINGS, ParseError, parse_rating
+from qplan.planners.profiles import flag, pick
 from qplan.planners.prompts import render
+from qplan.planners.reprompt import Reasker, error_line
 
 SCORE = {"sure": 2, "maybe": 1, "impossible": 0}
 
@@ -47,66 +51,136 @@ class TreeOfInteraction(LLMPlanner):
         self.k = option(self.options, "k", 2, int)
         if self.k < 1:
             raise UsageError("k must be at least 1")
+        o = self.options
+        self.paper_spelling = pick(o, "parse", "tolerant", ("tolerant", "paper")) == "paper"
+        if self.paper_spelling and not hasattr(self.world, "paper_action_form"):
+            raise UsageError("parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem")
+        self.exact_count = flag(o, "exact_count", False)
+        self.offer_untried = pick(o, "offer", "all", ("all", "untried")) == "untried"
+        self.rate_cache = flag(o, "rate_cache", True)
+        self.goal_check = pick(o, "goal_check", "generated", ("generated", "selected"))
+        self.stop_rating = pick(o, "failed_rating", "maybe", ("maybe", "stop")) == "stop"
+        retry = pick(o, "retry", "conversation", ("conversation", "fresh"))
+        carry = flag(o, "carry_feedback", False)
+        self.reasker = (Reasker(self, self.max_format_retries + 1, retry, carry)
+                        if retry == "fresh" or carry else None)
         self._propose_system = render("toi_propose_system", domain=self.domain_text())
         self._rate_system = render("toi_rate_system", domain=self.domain_text())
         self._ratings: dict[Hashable, str] = {}
+        self._tried: dict[Hashable, set[str]] = {}
         self._made = 0
 
     def node(self, state, parent=None, action=None) -> Node:
         self._made += 1
         return Node(state, parent, action, order=self._made)
 
-    def propose(self, state: Hashable) -> list[str]:
-        """At most k distinct valid actions for ``state``."""
+    def offered(self, state: Hashable) -> list[str]:
+        """The actions offered from ``state``, in the run's order (``offer=untried``: not taken yet)."""
         valid = self.oracle.valid_actions(state)
-        if len(valid) <= self.k:
-            return valid
-        prompt = render("toi_propose", k=self.k, state=self.state_text(state), valid=self.bullet(valid),
-                        goal=self.goal_text())
-        messages = [{"role": "system", "content": self._propose_system}, {"role": "user", "content": prompt}]
-        try:
-            actions, _, _ = self.ask(messages, lambda t: self.read_actions(t, ("Actions", "Action")),
-                                     "propose", f"end with a line 'Actions: <action 1>, ..., <action {self.k}>'")
-        except Unparseable:
-            return []
-        unique: list[str] = []
-        for action in actions:
-            if action not in unique:
-                unique.append(action)
-        return unique[: self.k]
+        if self.offer_untried:
+            tried = self._tried.get(state, set())
+            valid = [a for a in valid if a not in tried]
+        return self.task.action_order.arrange(valid)
 
-    def rate(self, state: Hashable) -> str:
-        if self.oracle.is_goal(state):
+    def propose(self, state: Hashable) -> list[str] | None:
+        """At most k distinct offered actions for ``state``; None when no answer was usable."""
+        offered = self.offered(state)
+        if len(offered) <= self.k:
+            return offered
+        spelled = dict(zip(self.spelled(offered), offered, strict=True))
+
+        def build(error: str) -> list[dict[str, str]]:
+            prompt = render("toi_propose", k=self.k, state=self.state_text(state), valid=self.bullet(list(spelled)),
+                            goal=self.goal_text())
+            return [{"role": "system", "content": self._propose_system},
+                    {"role": "user", "content": error_line(error) + prompt}]
+
+        def read(text: str) -> list[str]:
+            if self.paper_spelling:
+                return paper_actions(text, spelled, self.k if self.exact_count else None)
+            actions = self.read_actions(text, ("Actions", "Action"))
+            if self.exact_count and len(actions) != self.k:
+                raise ParseError(f"{len(actions)} actions were given but {self.k} were asked for")
+            unique: list[str] = []
+            for action in actions:
+                if action not in unique:
+                    unique.append(action)
+            return unique[: self.k]
+
+        return self.decide("propose", build, read, f"end with a line 'Actions: <action 1>, ..., <action {self.k}>'")
+
+    def rate(self, state: Hashable) -> str | None:
+        """sure / maybe / impossible; None when unreadable and ``failed_rating=stop``."""
+        if self.goal_check == "generated" and self.oracle.is_goal(state):
             return "sure"
-        if state not in self._ratings:
-            prompt = render("toi_rate", state=self.state_text(state), goal=self.goal_text())
-            messages = [{"role": "system", "content": self._rate_system}, {"role": "user", "content": prompt}]
-            try:
-                rating, _, _ = self.ask(messages, parse_rating, "rate", "end with a line 'Rating: sure|maybe|impossible'")
-            except Unparseable:
-                rating = "maybe"
-            self._ratings[state] = rating
-        return self._ratings[state]
+        if self.rate_cache and state in self._ratings:
+            return self._ratings[state]
 
-    def expand(self, node: Node) -> tuple[list[Node], Node | None]:
-        """Query the proposed actions of ``node``: (children, a child at the goal or None)."""
+        def build(error: str) -> list[dict[str, str]]:
+            prompt = render("toi_rate", state=self.state_text(state), goal=self.goal_text())
+            return [{"role": "system", "content": self._rate_system},
+                    {"role": "user", "content": error_line(error) + prompt}]
+
+        rating = self.decide("rate", build, paper_rating if self.paper_spelling else parse_rating,
+                             "end with a line 'Rating: sure|maybe|impossible'")
+        if rating is None:
+            if self.stop_rating:
+                return None
+            rating = "maybe"
+        if self.rate_cache:
+            self._ratings[state] = rating
+        return rating
+
+    def decide(self, purpose: str, build, read, answer_format: str):
+        if self.reasker is not None:
+            return self.reasker.decide(purpose, build, read, answer_format)[0]
+        try:
+            return self.ask(build(""), read, purpose, answer_format)[0]
+        except Unparseable:
+            return None
+
+    def expand(self, node: Node, proposed: list[str] | None = None) -> tuple[list[Node], Node | None]:
+        """Query the proposed actions of ``node``: (children, a child at the goal or None).
+
+        With ``goal_check=generated`` the first child at the goal ends the expansion.
+        """
         node.expanded = True
-        proposed = self.propose(node.state)
+        if proposed is None:
+            proposed = self.propose(node.state) or []
         children, executed, refused = [], [], []
         for action in proposed:
             answer = self.oracle.query(node.state, action)
             if not answer.ok:
                 refused.append(f"{action}: {answer.error}")
                 continue
+            self._tried.setdefault(node.state, set()).add(answer.action)
             child = self.node(answer.next_state, node, answer.action)
             executed.append(answer.action)
-            if self.oracle.is_goal(child.state):
+            if self.goal_check == "generated" and self.oracle.is_goal(child.state):
                 self.record_step(proposal=proposed, executed=executed, reached_goal=True)
                 return children + [child], child
             children.append(child)
         self.record_step(proposal=proposed, executed=executed, feedback="; ".join(refused) or None,
                          data={"state_id": self.oracle.state_id(node.state)})
         return children, None
+
+    def rate_all(self, children: list[Node]) -> list[Node]:
+        """Rate ``children`` in order; those after a rating that failed (``failed_rating=stop``) are dropped."""
+        rated = []
+        for child in children:
+            rating = self.rate(child.state)
+            if rating is None:
+                break
+            child.rating = rating
+            rated.append(child)
+        return rated
+
+    def solved(self, node: Node, step: int) -> Outcome:
+        return Outcome(status="solved", plan=node.plan(), steps=step + 1)
+
+    def out_of_steps(self) -> Outcome:
+        return Outcome(status="step_limit", steps=self.task.max_steps, failure_mode="step_limit",
+                       error=f"the search did not reach the goal within {self.task.max_steps} iterations")
 
 
 class ToIBFS(TreeOfInteraction):
@@ -117,6 +191,9 @@ class ToIBFS(TreeOfInteraction):
     def solve(self, task: PlanningTask) -> Outcome:
         self.start(task)
         beam_width = option(self.options, "beam", 2, int)
+        children_only = pick(self.options, "beam_from", "all", ("all", "children")) == "children"
+        revisit = flag(self.options, "revisit", False)
+        stop_on_failure = pick(self.options, "failed_proposal", "next", ("next", "stop")) == "stop"
         root = self.node(self.oracle.initial_state)
         if self.oracle.is_goal(root.state):
             return Outcome(status="solved", plan=[])
@@ -125,28 +202,50 @@ class ToIBFS(TreeOfInteraction):
         generated = [root]
         for step in range(task.max_steps):
             self.step_index = step
-            children: list[Node] = []
+            if not beam:
+                return Outcome(status="no_plan", steps=step, failure_mode="search_exhausted",
+                               error="every beam state had no action left to try")
+            # Proposals first; with goal_check=selected every proposal is made before any
+            # action is executed, as the paper's code did (offer=untried then sees the same
+            # tried actions for a state that holds both beam slots).
+            proposals: list[tuple[Node, list[str]]] = []
             for node in beam:
-                new, goal = self.expand(node)
-                if goal is not None:
-                    return Outcome(status="solved", plan=goal.plan(), steps=step + 1)
+                proposed = self.propose(node.state)
+                if proposed is None and stop_on_failure:
+                    break
+                proposals.append((node, proposed or []))
+                if self.goal_check == "generated":
+                    new, goal = self.expand(node, proposals[-1][1])
+                    if goal is not None:
+                        return self.solved(goal, step)
+                    proposals[-1] = (node, new)
+            if not proposals:
+                continue  # nothing was proposed at all: the beam stays for the next iteration
+            children: list[Node] = []
+            for node, got in proposals:
+                new = got if self.goal_check == "generated" else self.expand(node, got)[0]
                 for child in new:
-                    if child.state not in seen:
+                    if revisit or child.state not in seen:
                         seen.add(child.state)
                         children.append(child)
-            for child in children:
-                child.rating = self.rate(child.state)
+            children = self.rate_all(children)
             generated += children
-            beam = self.update_beam(beam + children, beam_width)
-            if all(n.expanded for n in beam):
-                # Nothing new on the beam: expanding it again would repeat the same proposals,
-                # so take the best states generated earlier and not expanded yet.
-                fresh = [n for n in generated if not n.expanded]
-                if fresh:
-                    beam = self.update_beam(fresh, beam_width)
-        return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the search did not reach the goal within {task.max_steps} iterations")
-
+            if children_only:
+                # Best rating first, the earliest child on ties (a stable sort).
+                beam = sorted(children, key=lambda n: -SCORE[n.rating])[:beam_width]
+            else:
+                beam = self.update_beam(beam + children, beam_width)
+                if all(n.expanded for n in beam):
+                    # Nothing new on the beam: expanding it again would repeat the same proposals,
+                    # so take the best states generated earlier and not expanded yet.
+                    fresh = [n for n in generated if not n.expanded]
+                    if fresh:
+                        beam = self.update_beam(fresh, beam_width)
+            if self.goal_check == "selected":
+                for node in beam:
+                    if self.oracle.is_goal(node.state):
+                        return self.solved(node, step)
+        return self.out_of_steps()
 
     @staticmethod
     def _rank(node: Node) -> tuple:
@@ -160,6 +259,9 @@ class ToIDFS(TreeOfInteraction):
         threshold = option(self.options, "threshold", "maybe")
         if threshold not in RATINGS:
             raise UsageError(f"threshold must be one of {', '.join(RATINGS)}, not {threshold!r}")
+        last_first = pick(self.options, "rate_order", "first", ("first", "last")) == "last"
+        by_rating = pick(self.options, "push", "by_rating", ("by_rating", "as_rated")) == "by_rating"
+        revisit = flag(self.options, "revisit", False)
         root = self.node(self.oracle.initial_state)
         if self.oracle.is_goal(root.state):
             return Outcome(status="solved", plan=[])
@@ -173,17 +275,28 @@ class ToIDFS(TreeOfInteraction):
             node = stack.pop()
             children, goal = self.expand(node)
             if goal is not None:
-                return Outcome(status="solved", plan=goal.plan(), steps=step + 1)
+                return self.solved(goal, step)
             kept = []
-            for child in children:
-                if child.state in seen:
-                    continue
-                seen.add(child.state)
-                child.rating = self.rate(child.state)
+            for child in reversed(children) if last_first else children:
+                if not revisit:
+                    if child.state in seen:
+                        continue
+                    seen.add(child.state)
+                rating = self.rate(child.state)
+                if rating is None:
+                    break
+                child.rating = rating
                 if SCORE[child.rating] >= SCORE[threshold]:
-                    kept.append(child)
+                    if by_rating:
+                        kept.append(child)
+                    else:
+                        stack.append(child)
+                if self.goal_check == "selected" and not by_rating and stack and self.oracle.is_goal(stack[-1].state):
+                    # The stack top is the search's current state; the other children go unrated.
+                    return self.solved(stack[-1], step)
             # Push the worst first so the best child is popped next.
             for child in sorted(kept, key=lambda n: (SCORE[n.rating], -n.order)):
                 stack.append(child)
-        return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the search did not reach the goal within {task.max_steps} iterations")
+            if self.goal_check == "selected" and stack and self.oracle.is_goal(stack[-1].state):
+                return self.solved(stack[-1], step)
+        return self.out_of_steps()
