@@ -65,6 +65,7 @@ class BenchConfig:
     max_cost: float | None = None
     domain: str | None = None
     command: list[str] = field(default_factory=list)
+    action_order: str = "sorted"  # sorted | recorded | recorded:<transcripts.jsonl>
 
 
 @dataclass
@@ -116,6 +117,12 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
     needing = [s.name for s in specs if s.needs_model]
     if needing and not config.model:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
+    from qplan.planners.profiles import apply_profile
+    from qplan.planners.run import check_action_order
+
+    check_action_order(config.action_order, config.model)
+    for s in specs:
+        apply_profile(s.name, config.planner_options)  # a profile the planner lacks fails before any run
     runs = []
     for path in problem_files(config.problems):
         loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
@@ -138,7 +145,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     problem = load_problem(spec.problem_path, spec.domain_path)
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
-                         api_base=config["api_base"], planner_options=config["planner_options"])
+                         api_base=config["api_base"], planner_options=config["planner_options"],
+                         action_order=config.get("action_order", "sorted"))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:
@@ -177,7 +185,7 @@ class Bench:
     def shared_config(self) -> dict:
         c = self.config
         return {"budget": c.budget, "accounting": c.accounting, "max_steps": c.max_steps, "cache": c.cache,
-                "api_base": c.api_base, "planner_options": dict(c.planner_options)}
+                "api_base": c.api_base, "planner_options": dict(c.planner_options), "action_order": c.action_order}
 
     def check_manifest(self) -> dict | None:
         """Refuse to mix runs of different settings in one RUN_DIR."""
@@ -190,9 +198,10 @@ class Bench:
             old = json.loads(path.read_text())
         except ValueError:
             raise UsageError(f"{path} is damaged; move it away or use another --out") from None
-        for name in ("budget", "accounting", "max_steps", "planner_options"):
-            if old.get(name) != self.shared_config()[name]:
-                raise UsageError(f"{self.out} holds a bench with {name}={old.get(name)!r}, not "
+        for name in ("budget", "accounting", "max_steps", "planner_options", "action_order"):
+            before = old.get(name, "sorted" if name == "action_order" else None)
+            if before != self.shared_config()[name]:
+                raise UsageError(f"{self.out} holds a bench with {name}={before!r}, not "
                                  f"{self.shared_config()[name]!r}; use another --out")
         return old
 

@@ -24,9 +24,14 @@ Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and wri
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
 Temperature = Annotated[float | None, typer.Option("--temperature", "-t", help="Sampling temperature for LLM planners (default 0.7).")]
 Render = Annotated[str | None, typer.Option("--render", help="State text: 'text' (deterministic, default) or 'llm' (the model writes it).")]
+ActionOrder = Annotated[
+    str, typer.Option("--action-order", help="Order of the actions a planner takes without asking the model: "
+                      "sorted (default), or recorded (from the replay/ model's transcripts, to reproduce them)."),
+]
 PlannerOption = Annotated[
     list[str] | None,
-    typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, parse=paper)."),
+    typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, profile=paper); "
+                     "see 'qplan planners --details'."),
 ]
 
 

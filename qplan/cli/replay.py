@@ -15,13 +15,34 @@ from qplan.cli.errors import clean_exit, fail
 
 @clean_exit
 def replay(
-    trace_file: Annotated[Path, typer.Argument(help="A trace written by --trace or by qplan bench (traces/).")],
+    trace_file: Annotated[Path, typer.Argument(
+        help="A trace written by --trace or by qplan bench (traces/), or a recorded runs' transcripts file (.jsonl).")],
     step: Annotated[bool, typer.Option("--step", help="Wait for a key after each event (q quits).")] = False,
     full: Annotated[bool, typer.Option("--full", help="Show every message of each LLM call, not only the last.")] = False,
     rerun: Annotated[bool, typer.Option("--rerun", help="Run it again with --cache only and check it reproduces exactly.")] = False,
     json_out: opt.Json = False,
+    planner: Annotated[str | None, typer.Option(
+        "--planner", "-p", help="Transcripts: the planner to replay them with (default: from the file name).")] = None,
+    option: opt.PlannerOption = None,
+    render: opt.Render = None,
+    action_order: Annotated[str, typer.Option(
+        "--action-order", help="Transcripts: recorded (default) or sorted order of offered actions.")] = "recorded",
+    problems: Annotated[Path | None, typer.Option(
+        "--problems", help="Transcripts: folder the problem paths are relative to "
+        "(default: ../planbench/blocksworld beside the transcripts' folder).")] = None,
 ) -> None:
-    """Re-render a run: queries, answers, LLM prompts and replies, feedback."""
+    """Re-render a run: queries, answers, LLM prompts and replies, feedback.
+
+    Given a transcripts file of recorded runs (../shared/paper_runs/*_transcripts.jsonl), replay
+    every problem through the planner with the recorded replies and compare with the recorded
+    outcomes (goal, WMQ, nodes, plan); exit 1 when one differs.
+    """
+    if trace_file.suffix == ".jsonl":
+        from qplan.cli.replay_runs import replay_recorded
+
+        replay_recorded(trace_file, planner, opt.planner_options(option, None, render), action_order, problems,
+                        json_out)
+        return
     from qplan.bench.replay import load_trace
     from qplan.bench.replay import rerun as rerun_trace
 

@@ -28,6 +28,7 @@ def solve(
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
+    action_order: opt.ActionOrder = "sorted",
     trace: Annotated[Path | None, typer.Option("--trace", help="Write the full trace as JSON to this file.")] = None,
     json_out: opt.Json = False,
 ) -> None:
@@ -52,7 +53,8 @@ def solve(
         live = LiveTrace(console, budget)
     run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
                              cache=cache, api_base=api_base,
-                             planner_options=opt.planner_options(option, temperature, render))
+                             planner_options=opt.planner_options(option, temperature, render),
+                             action_order=action_order)
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 
     if trace is not None:

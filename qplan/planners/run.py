@@ -60,24 +60,30 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
                       action_order=str(config.get("action_order") or "sorted"))
 
 
+def check_action_order(order: str, model: str | None) -> str:
+    """The transcripts file a ``recorded`` order reads ("" for ``sorted``); usage errors otherwise."""
+    if order == "sorted":
+        return ""
+    if order == "recorded":
+        if not model or not model.startswith("replay/"):
+            raise UsageError("action order 'recorded' reads the orders from the replay/ model's transcripts: "
+                             "pass --model replay/<transcripts.jsonl> or use recorded:<transcripts.jsonl>")
+        return model.removeprefix("replay/")
+    if order.startswith("recorded:") and order.partition(":")[2]:
+        return order.partition(":")[2]
+    raise UsageError(f"unknown action order {order!r}; choose sorted, recorded or recorded:<transcripts.jsonl>")
+
+
 def resolve_action_order(order: object, model: str | None, problem: LoadedProblem) -> ActionOrder:
     """The order source a run is given; recorded orders come from a transcripts file."""
     if isinstance(order, ActionOrder):
         return order
-    text = str(order or "sorted")
-    if text == "sorted":
+    path = check_action_order(str(order or "sorted"), model)
+    if not path:
         return ActionOrder()
-    if text == "recorded" or text.startswith("recorded:"):
-        path = text.partition(":")[2]
-        if not path:
-            if not model or not model.startswith("replay/"):
-                raise UsageError("action order 'recorded' reads the orders from the replay/ model's transcripts: "
-                                 "pass --model replay/<transcripts.jsonl> or use recorded:<transcripts.jsonl>")
-            path = model.removeprefix("replay/")
-        from qplan.planners.faithfulness import recorded_order
+    from qplan.planners.faithfulness import recorded_order
 
-        return recorded_order(path, problem.key)
-    raise UsageError(f"unknown action order {text!r}; choose sorted, recorded or recorded:<transcripts.jsonl>")
+    return recorded_order(path, problem.key)
 
 
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
