@@ -41,6 +41,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python report_scale.py
 	cd benchmarks && ../$(BIN)/python cooking_sim.py
 	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
+	cd benchmarks && ../$(BIN)/python paper_replay.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
 
 lint: install
