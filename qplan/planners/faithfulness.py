@@ -51,10 +51,12 @@ class Replayed:
 
     @property
     def exact(self) -> bool:
-        """Goal, WMQ, nodes, every recorded response used, and the plan of a success, as recorded."""
+        """Goal, WMQ, nodes and the plan of a success as recorded, every recorded response used,
+        and the run not cut short by asking for more responses than were recorded."""
         same_nodes = self.recorded_nodes is None or self.nodes == self.recorded_nodes
         same_plan = self.recorded_plan is None or not self.goal or self.plan == self.recorded_plan
-        return self.matches and same_nodes and same_plan and self.llm_calls == self.responses
+        return (self.matches and same_nodes and same_plan and self.llm_calls == self.responses
+                and self.status != "error")
 
 
 def read_transcripts(path: str | Path) -> list[dict]:
