@@ -66,7 +66,7 @@ def main() -> None:
                     print(f"    {label}: {r.problem}: recorded goal={r.recorded_goal} wmq={r.recorded_wmq}; "
                           f"qplan goal={r.goal} wmq={r.wmq} ({r.status}, {r.llm_calls} of {r.responses} responses)")
         if not quick:
-            print(f"\n  each option set back to the default, the rest of profile=paper kept (recorded order):")
+            print("\n  each option set back to the default, the rest of profile=paper kept (recorded order):")
             for o in OPTIONS[planner]:
                 rows = replay_transcripts(transcripts, base, planner=planner,
                                           options={"profile": "paper", o.name: o.default})

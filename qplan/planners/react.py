@@ -54,10 +54,8 @@ class ReAct(LLMPlanner):
                 return Outcome(status="solved", plan=self.plan(path, edges, start, state), steps=step)
             observation = self.observation(state, feedback)
             if self.reasker is not None:
-                before = messages
                 action, messages = self.reasker.decide(
-                    "act", lambda error: before + [{"role": "user", "content": error_line(error) + observation}],
-                    self.action_reader(state), ACTION_FORMAT, chat=True)
+                    "act", _asking(messages, observation), self.action_reader(state), ACTION_FORMAT, chat=True)
                 if action is None:
                     feedback = ""
                     self.record_step(feedback="no usable action after every attempt", data={"unparseable": True})
@@ -121,6 +119,11 @@ class ReAct(LLMPlanner):
         except Unparseable as exc:
             lesson = " ".join(exc.reply.split())[:400]
         return lesson
+
+
+def _asking(history: list[dict[str, str]], observation: str):
+    """The messages of one ReAct decision, with an error line on top of the observation."""
+    return lambda error: history + [{"role": "user", "content": error_line(error) + observation}]
 
 
 def _lesson(text: str) -> str:

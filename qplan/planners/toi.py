@@ -205,25 +205,26 @@ class ToIBFS(TreeOfInteraction):
             if not beam:
                 return Outcome(status="no_plan", steps=step, failure_mode="search_exhausted",
                                error="every beam state had no action left to try")
-            # Proposals first; with goal_check=selected every proposal is made before any
-            # action is executed, as the paper's code did (offer=untried then sees the same
-            # tried actions for a state that holds both beam slots).
-            proposals: list[tuple[Node, list[str]]] = []
+            expanded: list[list[Node]] = []
+            pending: list[tuple[Node, list[str]]] = []
             for node in beam:
                 proposed = self.propose(node.state)
                 if proposed is None and stop_on_failure:
                     break
-                proposals.append((node, proposed or []))
                 if self.goal_check == "generated":
-                    new, goal = self.expand(node, proposals[-1][1])
+                    new, goal = self.expand(node, proposed or [])
                     if goal is not None:
                         return self.solved(goal, step)
-                    proposals[-1] = (node, new)
-            if not proposals:
+                    expanded.append(new)
+                else:
+                    pending.append((node, proposed or []))
+            # With goal_check=selected every proposal is made before any action is executed, as
+            # in the paper's code: a state holding both beam slots is offered the same actions twice.
+            expanded += [self.expand(node, actions)[0] for node, actions in pending]
+            if not expanded:
                 continue  # nothing was proposed at all: the beam stays for the next iteration
             children: list[Node] = []
-            for node, got in proposals:
-                new = got if self.goal_check == "generated" else self.expand(node, got)[0]
+            for new in expanded:
                 for child in new:
                     if revisit or child.state not in seen:
                         seen.add(child.state)
