@@ -291,3 +291,61 @@ def test_boomerang_paper_profile_is_the_paper_reading_with_the_goal_checked_at_t
     assert result.success and result.llm_calls == 1 and result.wmq == 4
     result, _, _ = run(tmp_path, "boomerang", past, SEQ + ", ".join(spelled), parse="paper")
     assert result.llm_calls == 2  # parse=paper alone keeps its old meaning
+
+
+# -- recorded runs: orders, translations, the command line ---------------------------------
+
+def transcript_line(problem: str, **fields) -> str:
+    import json
+
+    return json.dumps({"problem": problem, **fields}) + "\n"
+
+
+def test_recorded_order_from_a_transcripts_file_is_given_to_the_run(tmp_path):
+    folder = tmp_path / "set"
+    folder.mkdir()
+    (folder / "p.pddl").write_text(PROBLEM)
+    skip = {"kind": "ACTIONS PROPOSAL", "skip": True, "actions": ["unstack(a:default,b:default)", "pick-up(c:default)"]}
+    transcripts = tmp_path / "runs.jsonl"
+    transcripts.write_text(transcript_line("set/p.pddl", responses=[], calls=[skip]))
+    problem = load_problem(folder / "p.pddl", DOMAINS / "blocksworld" / "domain.pddl")
+    scripted("paper").enqueue(rating("impossible"), rating("impossible"))
+    _, trace = run_planner(problem, "toi-dfs", RunOptions(
+        budget=None, model="fake/paper", cache="off", planner_options={"profile": "paper"},
+        action_order=f"recorded:{transcripts}"))
+    assert [q.query.action for q in queries(trace)] == ["unstack(a,b)", "pick-up(c)"]  # not sorted
+    assert trace.config["action_order"] == f"recorded:{transcripts}"
+    with pytest.raises(UsageError, match="replay/ model"):
+        run_planner(problem, "toi-dfs", RunOptions(model="fake/paper", action_order="recorded"))
+
+
+def test_replay_model_serves_the_interleaved_translations_when_the_run_renders_with_the_model(tmp_path):
+    from qplan.llm.replay import answer
+
+    path = tmp_path / "t.jsonl"
+    path.write_text(transcript_line("set/p.pddl", responses=["r1", "r2"],
+                                    responses_with_translations=["state", "goal", "r1", "r2"]))
+    text = {"problem": "set/p.pddl", "call_index": 0, "render": "text"}
+    assert answer(str(path), text) == "r1"
+    assert answer(str(path), {**text, "render": "llm"}) == "state"
+    assert answer(str(path), {**text, "render": "llm", "call_index": 2}) == "r1"
+
+
+def test_cli_lists_the_profile_options_and_refuses_a_missing_profile(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    runner = CliRunner()
+    done = runner.invoke(app, ["planners", "--details", "--json"])
+    assert done.exit_code == 0
+    rows = {r["name"]: r for r in json.loads(done.stdout)}
+    assert {o["name"] for o in rows["toi-bfs"]["profiles"]["paper"]} >= {"beam_from", "goal_check", "offer"}
+    assert rows["react-select"]["profiles"] == {}
+    path = tmp_path / "p.pddl"
+    path.write_text(PROBLEM)
+    done = runner.invoke(app, ["solve", str(path), "--domain", str(DOMAINS / "blocksworld" / "domain.pddl"),
+                               "--planner", "reflexion", "--model", "fake/x", "-o", "profile=paper"])
+    assert done.exit_code == 2 and "reflexion has no paper profile" in done.output
