@@ -11,6 +11,7 @@ import qplan
 from qplan.core.errors import QplanError, UsageError
 from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
+from qplan.core.order import ActionOrder
 from qplan.core.plans import check_plan
 from qplan.core.problem import LoadedProblem
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
@@ -29,6 +30,9 @@ class RunOptions:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    # The order of offered actions: "sorted", "recorded" (from the replay/ model's transcripts),
+    # "recorded:<transcripts.jsonl>", or a qplan.core.order.ActionOrder.
+    action_order: object = "sorted"
 
 
 def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
@@ -44,6 +48,8 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
         "model": options.model,
         "api_base": options.api_base,
         "planner_options": dict(options.planner_options),
+        "action_order": options.action_order if isinstance(options.action_order, str)
+        else getattr(options.action_order, "name", "custom"),
     }
 
 
@@ -52,7 +58,34 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
                       accounting=str(config.get("accounting", "unique")),
                       max_steps=int(config.get("max_steps", DEFAULT_MAX_STEPS)),
                       model=config.get("model"), cache=cache, api_base=config.get("api_base"),
-                      planner_options=dict(config.get("planner_options") or {}))
+                      planner_options=dict(config.get("planner_options") or {}),
+                      action_order=str(config.get("action_order") or "sorted"))
+
+
+def check_action_order(order: str, model: str | None) -> str:
+    """The transcripts file a ``recorded`` order reads ("" for ``sorted``); usage errors otherwise."""
+    if order == "sorted":
+        return ""
+    if order == "recorded":
+        if not model or not model.startswith("replay/"):
+            raise UsageError("action order 'recorded' reads the orders from the replay/ model's transcripts: "
+                             "pass --model replay/<transcripts.jsonl> or use recorded:<transcripts.jsonl>")
+        return model.removeprefix("replay/")
+    if order.startswith("recorded:") and order.partition(":")[2]:
+        return order.partition(":")[2]
+    raise UsageError(f"unknown action order {order!r}; choose sorted, recorded or recorded:<transcripts.jsonl>")
+
+
+def resolve_action_order(order: object, model: str | None, problem: LoadedProblem) -> ActionOrder:
+    """The order source a run is given; recorded orders come from a transcripts file."""
+    if isinstance(order, ActionOrder):
+        return order
+    path = check_action_order(str(order or "sorted"), model)
+    if not path:
+        return ActionOrder()
+    from qplan.bench.paper_runs import recorded_order
+
+    return recorded_order(path, problem.key)
 
 
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
@@ -69,6 +102,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     if reason:
         raise UsageError(reason)
     model = options.model if planner.needs_model else None
+    action_order = resolve_action_order(options.action_order, options.model, problem)
     run_id = uuid.uuid4().hex[:12]
     trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name, model=model, run_id=run_id,
                   config=run_config(problem, spec.name, options))
@@ -82,7 +116,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
                         run_id=run_id)
     task = PlanningTask(problem=problem.info(), oracle=oracle, seed=options.seed, max_steps=options.max_steps,
-                        model=model, llm=llm)
+                        model=model, llm=llm, action_order=action_order)
 
     started = time.perf_counter()
     try:

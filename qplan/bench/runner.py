@@ -20,6 +20,7 @@ from importlib import metadata
 from pathlib import Path
 
 import qplan
+from qplan.bench.run import check_action_order
 from qplan.bench.results import ResultsFile, iter_results, run_key, write_json_atomic
 from qplan.core.errors import QplanError, UsageError
 from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
@@ -66,6 +67,7 @@ class BenchConfig:
     max_cost: float | None = None
     domain: str | None = None
     command: list[str] = field(default_factory=list)
+    action_order: str = "sorted"  # sorted | recorded | recorded:<transcripts.jsonl>
 
 
 @dataclass
@@ -123,6 +125,7 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
     needing = [p.name for p in planners.values() if p.needs_model]
     if needing and not config.model:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
+    check_action_order(config.action_order, config.model)
     runs = []
     for path in problem_files(config.problems):
         loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
@@ -154,7 +157,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
                          api_base=config["api_base"],
-                         planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]))
+                         planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]),
+                         action_order=config.get("action_order", "sorted"))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:
@@ -193,7 +197,7 @@ class Bench:
     def shared_config(self) -> dict:
         c = self.config
         return {"budget": c.budget, "accounting": c.accounting, "max_steps": c.max_steps, "cache": c.cache,
-                "api_base": c.api_base, "planner_options": dict(c.planner_options)}
+                "api_base": c.api_base, "planner_options": dict(c.planner_options), "action_order": c.action_order}
 
     def check_manifest(self) -> dict | None:
         """Refuse to mix runs of different settings in one RUN_DIR."""
@@ -206,9 +210,10 @@ class Bench:
             old = json.loads(path.read_text())
         except ValueError:
             raise UsageError(f"{path} is damaged; move it away or use another --out") from None
-        for name in ("budget", "accounting", "max_steps", "planner_options"):
-            if old.get(name) != self.shared_config()[name]:
-                raise UsageError(f"{self.out} holds a bench with {name}={old.get(name)!r}, not "
+        for name in ("budget", "accounting", "max_steps", "planner_options", "action_order"):
+            before = old.get(name, "sorted" if name == "action_order" else None)
+            if before != self.shared_config()[name]:
+                raise UsageError(f"{self.out} holds a bench with {name}={before!r}, not "
                                  f"{self.shared_config()[name]!r}; use another --out")
         return old
 

@@ -36,7 +36,8 @@ def planners(
                      "problem_kinds": sorted(cls.problem_kinds), "description": s.description,
                      "preset": dict(s.preset),
                      "options": {k: {"default": _default(f), "type": _type(f), "help": f.description or ""}
-                                 for k, f in fields.items()}})
+                                 for k, f in fields.items()},
+                     "profiles": {"paper": dict(cls.paper_profile)} if cls.paper_profile is not None else {}})
     if json_out:
         print(json.dumps(rows))
         return
@@ -45,10 +46,15 @@ def planners(
 
     console = Console()
     if details:
+        console.print("-o profile=paper runs boomerang, toi-bfs, toi-dfs and react as the paper's published code "
+                      "did: it sets the options marked 'paper:' below, each of which can also be set alone "
+                      "(docs/faithfulness.md measures their effect on the recorded runs).\n", highlight=False)
         for row in rows:
             console.print(f"[bold]{row['name']}[/bold] ({row['family']}): {row['description']}", highlight=False)
+            paper = row["profiles"].get("paper", {})
             for key, info in row["options"].items():
-                console.print(f"  -o {key}={info['default']}  ({info['type']}) {info['help']}",
+                mark = f" [paper: {paper[key]}]" if key in paper else ""
+                console.print(f"  -o {key}={info['default']}{mark}  ({info['type']}) {info['help']}",
                               highlight=False, markup=False)
         return
     table = Table("planner", "model", "options (defaults)", "description")

@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from qplan.core.errors import BudgetExhausted, UsageError
 from qplan.core.limits import DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
+from qplan.core.order import ActionOrder
 from qplan.core.problem import ProblemInfo
 from qplan.core.records import SearchStats, Status
 from qplan.core.world import WorldView
@@ -27,6 +28,9 @@ if TYPE_CHECKING:  # the LLM layer loads litellm; planners that need no model ne
     from qplan.llm.client import LLMClient
 
 PROBLEM_KINDS = frozenset({"pddl", "cooking"})
+PROFILES = ("default", "paper")
+# The planners whose code the paper published, and so the only ones with a paper profile.
+PAPER_PLANNERS = ("boomerang", "toi-bfs", "toi-dfs", "react")
 
 
 class PlannerOptions(BaseModel):
@@ -45,6 +49,9 @@ class PlanningTask:
     max_steps: int = DEFAULT_MAX_STEPS
     model: str | None = None
     llm: LLMClient | None = None
+    # The order in which a state's actions are offered when several are taken without asking
+    # the model (ToI's skip rule); sorted unless the run is given another source.
+    action_order: ActionOrder = field(default_factory=ActionOrder)
 
     @property
     def view(self) -> WorldView:
@@ -94,16 +101,38 @@ def parse_options(cls: type[PlannerOptions], values: Mapping[str, object] | None
         raise UsageError(f"planner {planner} option {key}={values.get(key)!r}: {first['msg']}") from None
 
 
+def with_profile(planner: Planner, options: Mapping[str, object] | None) -> dict[str, object]:
+    """``options`` with the chosen profile's values filled in where not given explicitly."""
+    values = dict(options or {})
+    profile = str(values.get("profile", "default") or "default").strip().lower()
+    if profile not in PROFILES:
+        raise UsageError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
+    if planner.paper_profile is None:
+        if profile != "default":
+            raise UsageError(f"planner {planner.name} has no {profile} profile; it exists for "
+                             f"{', '.join(PAPER_PLANNERS)}, whose code the paper published")
+        values.pop("profile", None)
+        return values
+    if profile == "paper":
+        values = {**planner.paper_profile, **values}
+    if "profile" in values:
+        values["profile"] = profile
+    return values
+
+
 class Planner(ABC):
     """A planner is built once per run from its options and asked to ``solve`` one task."""
 
     Options: ClassVar[type[PlannerOptions]] = PlannerOptions
     needs_model: ClassVar[bool] = False
     problem_kinds: ClassVar[frozenset[str]] = PROBLEM_KINDS
+    #: the option values with which the planner behaves as the paper's published code did
+    #: (``-o profile=paper``); None for a planner the paper published no code of.
+    paper_profile: ClassVar[Mapping[str, object] | None] = None
 
     def __init__(self, name: str, options: Mapping[str, object] | None = None):
         self.name = name
-        self.opts = parse_options(self.Options, options, name)
+        self.opts = parse_options(self.Options, with_profile(self, options), name)
         self.progress = Progress()
 
     def kinds(self) -> frozenset[str]:

@@ -9,7 +9,9 @@ sequence passed through and that feedback; the conversation keeps every earlier 
 Option ``parse``: ``tolerant`` (default) or ``paper``. ``paper`` reads answers exactly as
 the paper's code did (first "Action Sequence:" line split on ", ", each action compared
 verbatim with pddlgym's spelling such as ``stack(a:default,b:default)``, goal checked only
-after the whole sequence, no format re-prompts), which reproduces its recorded runs.
+after the whole sequence, no format re-prompts), which reproduces its recorded runs; prompts
+then spell actions the same way. ``stop_at_goal`` (default: true, false with ``parse=paper``)
+says whether a rollout stops as soon as it reaches the goal. ``profile=paper`` sets both.
 """
 
 from __future__ import annotations
@@ -28,25 +30,25 @@ FORMAT = "end with a line 'Action Sequence: <action 1>, <action 2>, ...'"
 
 
 class BoomerangOptions(LLMOptions):
+    profile: Literal["default", "paper"] = Field(
+        "default", description="paper: parse=paper and stop_at_goal=false, as the paper's published code ran")
     parse: Literal["tolerant", "paper"] = Field(
-        "tolerant", description="tolerant: qplan's reader; paper: the paper's strict reading and late goal check")
+        "tolerant", description="tolerant: qplan's reader; paper: the first 'Action Sequence:' line split on ', ', "
+        "each piece compared verbatim with pddlgym's spelling, no format re-prompts")
+    stop_at_goal: bool | None = Field(
+        None, description="stop a rollout as soon as it reaches the goal, or play the whole sequence and test "
+        "the goal at its end (unset: false with parse=paper, true otherwise)")
 
 
 class Boomerang(LLMPlanner):
     Options = BoomerangOptions
-
-    def kinds(self) -> frozenset[str]:
-        # The paper's reading compares actions with pddlgym's spelling, which only PDDL has.
-        return frozenset({"pddl"}) if self.opts.parse == "paper" else self.problem_kinds
-
-    def kind_refusal(self, kind: str, where: str) -> str:
-        if self.opts.parse == "paper":
-            return f"parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem ({where} is {kind})"
-        return super().kind_refusal(kind, where)
+    paper_profile = {"parse": "paper", "stop_at_goal": False}
 
     def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
         self.parse_mode = self.opts.parse
+        # The paper's code tested the goal only after the whole sequence; unset, parse=paper implies it.
+        self.stop_at_goal = self.opts.stop_at_goal if self.opts.stop_at_goal is not None else self.parse_mode != "paper"
         start = self.oracle.initial_state
         messages = [{"role": "system", "content": render("boomerang_system", domain=self.domain_text())},
                     {"role": "user", "content": self.first_prompt()}]
@@ -91,7 +93,7 @@ class Boomerang(LLMPlanner):
                 return steps, index, self.refusal(action, index, valid, answer.error), False
             state = answer.next_state
             steps.append((answer.action, state))
-            if self.parse_mode != "paper" and self.oracle.is_goal(state):
+            if self.stop_at_goal and self.oracle.is_goal(state):
                 return steps, None, None, True
         if self.oracle.is_goal(state):
             return steps, None, None, True
@@ -102,15 +104,15 @@ class Boomerang(LLMPlanner):
 
     def refusal(self, action: str, index: int, valid: list[str], reason: str) -> str:
         return (f"The action {action} at index {index} (step {index + 1}) could not be carried out: {reason}. "
-                f"The actions that were valid at that point: {', '.join(valid) or 'none'}.")
+                f"The actions that were valid at that point: {', '.join(self.spelled(valid)) or 'none'}.")
 
     def first_prompt(self) -> str:
         start = self.oracle.initial_state
         return render("boomerang_first", start=self.state_text(start),
-                      valid=self.bullet(self.oracle.valid_actions(start)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(start))), goal=self.goal_text())
 
     def retry_prompt(self, feedback: str, steps) -> str:
         start = self.oracle.initial_state
         visited = "\n".join(f"{action}:\n{self.state_text(state)}" for action, state in steps) or "(none)"
         return render("boomerang_retry", feedback=feedback, visited=visited, start=self.state_text(start),
-                      valid=self.bullet(self.oracle.valid_actions(start)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(start))), goal=self.goal_text())

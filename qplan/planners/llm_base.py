@@ -38,11 +38,41 @@ class LLMOptions(PlannerOptions):
         return None if value == "" else value
 
 
+class PaperReadingOptions(LLMOptions):
+    """Options of the planners that have the paper's profile: how answers are read and re-asked."""
+
+    profile: Literal["default", "paper"] = Field(
+        "default", description="paper: every option below as the paper's published code behaved; "
+        "options given explicitly still win")
+    parse: Literal["tolerant", "paper"] = Field(
+        "tolerant", description="tolerant: qplan's reader; paper: the first marked line only, actions compared "
+        "verbatim with pddlgym's spelling (stack(a:default,b:default)), which the prompts then show")
+    retry: Literal["conversation", "fresh"] = Field(
+        "conversation", description="an unreadable answer is re-asked by a reminder appended to the "
+        "conversation, or by the decision's prompt sent again with an error line at its top")
+    carry_feedback: bool = Field(
+        False, description="the error line of a decision that failed every attempt opens that module's next "
+        "prompt, even about another state")
+
+
 class LLMPlanner(Planner):
     """Base of the planners that ask a model."""
 
     Options = LLMOptions
     needs_model = True
+
+    @property
+    def paper_spelling(self) -> bool:
+        return getattr(self.opts, "parse", "tolerant") == "paper"
+
+    def kinds(self) -> frozenset[str]:
+        # The paper's reading compares actions with pddlgym's spelling, which only PDDL has.
+        return frozenset({"pddl"}) if self.paper_spelling else self.problem_kinds
+
+    def kind_refusal(self, kind: str, where: str) -> str:
+        if self.paper_spelling:
+            return f"parse=paper compares actions with pddlgym's spelling; it needs a PDDL problem ({where} is {kind})"
+        return super().kind_refusal(kind, where)
 
     def start(self, task: PlanningTask) -> None:
         self.task = task
@@ -92,6 +122,12 @@ class LLMPlanner(Planner):
         """The actions after a marker, read the way this world writes actions."""
         return parse_action_list(text, markers, finder=self.view.find_actions)
 
+    def spelled(self, actions: list[str]) -> list[str]:
+        """Actions as prompts show them: pddlgym's spelling when the paper's strict reading is on."""
+        if self.paper_spelling:
+            return [self.view.paper_action_form(a) for a in actions]
+        return list(actions)
+
     @staticmethod
     def bullet(actions: list[str]) -> str:
         return "\n".join(f"- {a}" for a in actions) if actions else "(none)"
@@ -100,7 +136,7 @@ class LLMPlanner(Planner):
     def complete(self, messages: list[dict[str, str]], purpose: str, attempt: int = 0) -> str:
         done = self.task.llm.complete(messages, self.task.model, temperature=self.opts.temperature,
                                       seed=self.task.seed, max_tokens=self.opts.max_tokens,
-                                      metadata={"problem": self.task.problem.key})
+                                      metadata={"problem": self.task.problem.key, "render": self.opts.render})
         self.oracle.record(LLMCallEvent(
             model=done.model, purpose=purpose, step=self.step_index, attempt=attempt, messages=messages,
             text=done.text, prompt_tokens=done.prompt_tokens, completion_tokens=done.completion_tokens,

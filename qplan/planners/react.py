@@ -13,17 +13,40 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
+from typing import Literal
+
+from pydantic import Field
+
 from qplan.core.search import backtrack
 from qplan.planners.base import Outcome, PlanningTask
-from qplan.planners.llm_base import LLMPlanner, Unparseable
+from qplan.planners.llm_base import LLMPlanner, PaperReadingOptions, Unparseable
+from qplan.planners.paper_reading import paper_action
 from qplan.planners.parsing import ParseError, marked_text, parse_state_id
 from qplan.planners.prompts import render
+from qplan.planners.reprompt import Reasker, error_line
 
 ACTION_FORMAT = "end with a line 'Action: <one valid action>'"
 
 
+class ReActOptions(PaperReadingOptions):
+    plan: Literal["path", "shortest"] = Field(
+        "path", description="the plan returned: the actions taken, or the shortest start-to-goal path over the "
+        "explored transitions")
+
+
 class ReAct(LLMPlanner):
+    Options = ReActOptions
+    # How the paper's code ran ReAct (../shared/specs/paper_toi_react.md).
+    paper_profile = {"parse": "paper", "retry": "fresh", "format_retries": 4, "carry_feedback": True,
+                     "plan": "shortest"}
     reflect = False
+
+    def start(self, task: PlanningTask) -> None:
+        super().start(task)
+        o = self.opts
+        self.shortest_plan = o.plan == "shortest"
+        self.reasker = (Reasker(self, o.format_retries + 1, o.retry, o.carry_feedback)
+                        if o.retry == "fresh" or o.carry_feedback else None)
 
     def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
@@ -31,31 +54,40 @@ class ReAct(LLMPlanner):
         lessons: list[str] = []
         messages = self.fresh_conversation(lessons)
         state, path, visited = start, [], {start}
+        edges: dict[Hashable, list[tuple[str, Hashable]]] = {}
         feedback = ""
         for step in range(task.max_steps):
             self.step_index = step
             if self.oracle.is_goal(state):
-                return Outcome(status="solved", plan=path, steps=step)
-            messages = messages + [{"role": "user", "content": self.observation(state, feedback)}]
-            try:
-                action, _, messages = self.ask(
-                    messages, lambda t: self.read_actions(t, ("Action",))[0],
-                    "act", ACTION_FORMAT)
-            except Unparseable as exc:
-                messages = messages + [{"role": "assistant", "content": exc.reply}]
-                feedback = f"Observation: no action could be read from your answer ({exc}).\n"
-                self.record_step(feedback=feedback.strip(), data={"unparseable": True})
-                continue
+                return Outcome(status="solved", plan=self.plan(path, edges, start, state), steps=step)
+            observation = self.observation(state, feedback)
+            if self.reasker is not None:
+                action, messages = self.reasker.decide(
+                    "act", _asking(messages, observation), self.action_reader(state), ACTION_FORMAT, chat=True)
+                if action is None:
+                    feedback = ""
+                    self.record_step(feedback="no usable action after every attempt", data={"unparseable": True})
+                    continue
+            else:
+                messages = messages + [{"role": "user", "content": observation}]
+                try:
+                    action, _, messages = self.ask(messages, self.action_reader(state), "act", ACTION_FORMAT)
+                except Unparseable as exc:
+                    messages = messages + [{"role": "assistant", "content": exc.reply}]
+                    feedback = f"Observation: no action could be read from your answer ({exc}).\n"
+                    self.record_step(feedback=feedback.strip(), data={"unparseable": True})
+                    continue
             answer = self.oracle.query(state, action)
             if not answer.ok:
                 feedback = f"Observation: {answer.action} was refused: {answer.error}.\n"
                 self.record_step(proposal=[action], failed_index=0, feedback=feedback.strip())
                 continue
+            edges.setdefault(state, []).append((answer.action, answer.next_state))
             state = answer.next_state
             path.append(answer.action)
             self.record_step(proposal=[action], executed=[answer.action], reached_goal=self.oracle.is_goal(state))
             if self.oracle.is_goal(state):
-                return Outcome(status="solved", plan=path, steps=step + 1)
+                return Outcome(status="solved", plan=self.plan(path, edges, start, state), steps=step + 1)
             if self.reflect and state in visited:
                 lessons.append(self.reflection(messages))
                 self.record_step(feedback="cycle: reset to the start", data={"lesson": lessons[-1]})
@@ -67,6 +99,17 @@ class ReAct(LLMPlanner):
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
                        error=f"the goal was not reached within {task.max_steps} decisions")
 
+    def plan(self, path: list[str], edges, start: Hashable, goal: Hashable) -> list[str]:
+        """The actions taken, or (``plan=shortest``) the fewest explored actions from the start."""
+        return shortest_path(edges, start, goal) if self.shortest_plan else path
+
+    def action_reader(self, state: Hashable):
+        if self.paper_spelling:
+            valid = self.oracle.valid_actions(state)
+            spelled = dict(zip(self.spelled(valid), valid, strict=True))
+            return lambda text: paper_action(text, spelled)
+        return lambda text: self.read_actions(text, ("Action",))[0]
+
     def fresh_conversation(self, lessons: list[str]) -> list[dict[str, str]]:
         system = render("react_system", domain=self.domain_text())
         if lessons:
@@ -75,7 +118,7 @@ class ReAct(LLMPlanner):
 
     def observation(self, state: Hashable, feedback: str) -> str:
         return render("react_step", feedback=feedback, state=self.state_text(state),
-                      valid=self.bullet(self.oracle.valid_actions(state)), goal=self.goal_text())
+                      valid=self.bullet(self.spelled(self.oracle.valid_actions(state))), goal=self.goal_text())
 
     def reflection(self, messages: list[dict[str, str]]) -> str:
         conversation = messages + [{"role": "user", "content": render("reflexion_reflect")}]
@@ -86,6 +129,11 @@ class ReAct(LLMPlanner):
         return lesson
 
 
+def _asking(history: list[dict[str, str]], observation: str):
+    """The messages of one ReAct decision, with an error line on top of the observation."""
+    return lambda error: history + [{"role": "user", "content": error_line(error) + observation}]
+
+
 def _lesson(text: str) -> str:
     found = marked_text(text, ("Reflection", "Lesson"), lambda s: bool(s.strip()))
     if not found:
@@ -94,6 +142,7 @@ def _lesson(text: str) -> str:
 
 
 class Reflexion(ReAct):
+    paper_profile = None  # the paper published no Reflexion code
     reflect = True
 
 

@@ -41,10 +41,18 @@ class PlannerSpec:
         """The planner with the name's preset and a run's ``options`` (unknown keys are refused)."""
         return self.planner_class()(self.name, {**self.preset, **(options or {})})
 
+    def paper_options(self) -> dict[str, tuple[object, object, str]]:
+        """What ``profile=paper`` changes: option -> (default, paper value, help); empty without a profile."""
+        cls = self.planner_class()
+        fields = cls.Options.model_fields
+        return {k: (fields[k].get_default(), v, fields[k].description or "")
+                for k, v in (cls.paper_profile or {}).items()}
+
     def option_fields(self) -> dict[str, FieldInfo]:
         """The options a user may set with ``-o`` (the preset's are fixed by the name)."""
-        fields = self.planner_class().Options.model_fields
-        return {k: v for k, v in fields.items() if k not in self.preset}
+        cls = self.planner_class()
+        fixed = set(self.preset) | ({"profile"} if cls.paper_profile is None else set())
+        return {k: v for k, v in cls.Options.model_fields.items() if k not in fixed}
 
 
 _SEARCH_WORDS = {"astar": "A*", "wastar": "weighted A* (w=3)", "gbfs": "greedy best-first"}
