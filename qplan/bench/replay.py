@@ -16,20 +16,39 @@ def load_trace(path: str | Path) -> Trace:
     if not p.is_file():
         raise InputFileError(f"trace file not found: {p}")
     try:
-        return Trace.model_validate_json(p.read_text())
+        trace = Trace.model_validate_json(p.read_bytes())
     except (ValidationError, ValueError) as exc:
         first = str(exc).splitlines()
         raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read trace {p}: {exc.strerror}") from None
+    from qplan.bench.trace_checks import check_trace
+
+    check_trace(trace, p)
+    return trace
 
 
 def query_signature(trace: Trace) -> list[tuple]:
-    """Queries as (state facts, action, next state facts or error, cached, charged)."""
+    """Queries as (state facts, action, next state facts or error, cached, charged, WMQ after)."""
     out = []
     for event in trace.queries():
         q, r = event.query, event.response
         outcome = tuple(trace.states[r.next_state_id]) if r.next_state_id is not None else ("error", r.error)
-        out.append((tuple(trace.states[q.state_id]), q.action, outcome, r.cached, r.charged))
+        out.append((tuple(trace.states[q.state_id]), q.action, outcome, r.cached, r.charged, event.wmq_after))
     return out
+
+
+def llm_signature(trace: Trace) -> list[tuple]:
+    """Model calls as (purpose, step, attempt, reply, prompt tokens, completion tokens)."""
+    return [(c.purpose, c.step, c.attempt, c.text, c.prompt_tokens, c.completion_tokens)
+            for c in trace.events if isinstance(c, LLMCallEvent)]
+
+
+def event_counts(trace: Trace) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for event in trace.events:
+        counts[event.kind] = counts.get(event.kind, 0) + 1
+    return counts
 
 
 def summary(trace: Trace) -> dict:
@@ -55,21 +74,27 @@ class RerunCheck:
         return not self.differences
 
 
-def rerun(trace: Trace) -> RerunCheck:
+def rerun(trace: Trace, source: Path | str = "") -> RerunCheck:
     """Execute the trace's run again with ``--cache only`` and list every difference."""
-    from qplan.domains.load import load_problem
     from qplan.planners.run import options_from_config, run_planner
 
     config = trace.config
     if not config.get("problem_path"):
         raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
-    problem = load_problem(config["problem_path"], config.get("domain_path"))
+    from qplan.bench.trace_checks import check_trace, load_checked
+
+    check_trace(trace, source)
+    problem = load_checked(str(config["problem_path"]), config.get("domain_path"), source)
     result, again = run_planner(problem, str(config["planner"]), options_from_config(config, cache="only"))
     differences = []
     old, new = query_signature(trace), query_signature(again)
     for index, (a, b) in enumerate(zip(old, new, strict=False)):
         if a != b:
-            differences.append(f"query {index + 1} differs: recorded {a[1]} -> {_outcome(a)}, rerun {b[1]} -> {_outcome(b)}")
+            if a[:5] == b[:5]:
+                differences.append(f"query {index + 1}: recorded WMQ {a[5]} after it, rerun {b[5]}")
+            else:
+                differences.append(f"query {index + 1} differs: recorded {a[1]} -> {_outcome(a)}, "
+                                   f"rerun {b[1]} -> {_outcome(b)}")
             break
     if len(old) != len(new):
         differences.append(f"recorded {len(old)} queries, rerun made {len(new)}")
@@ -79,6 +104,13 @@ def rerun(trace: Trace) -> RerunCheck:
             differences.append(f"{name}: recorded {before[name]}, rerun {after[name]}")
     if before["replies"] != after["replies"]:
         differences.append("the model's replies differ from the recorded ones")
+    elif llm_signature(trace) != llm_signature(again):
+        differences.append("the model calls' purposes, steps or token counts differ from the recorded ones")
+    if event_counts(trace) != event_counts(again):
+        differences.append(f"events: recorded {event_counts(trace)}, rerun {event_counts(again)}")
+    recorded_status = trace.config.get("status")
+    if recorded_status is not None and recorded_status != result.status:
+        differences.append(f"status: recorded {recorded_status}, rerun {result.status}")
     recorded_plan = _plan(trace)
     if recorded_plan is not None and recorded_plan != result.plan:
         differences.append(f"plan: recorded {recorded_plan}, rerun {result.plan}")

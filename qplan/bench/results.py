@@ -1,7 +1,8 @@
 """``results.jsonl``: one run result per line, appended and flushed as each run ends.
 
 A process killed mid-write can leave a partial last line. Reading skips it; before appending,
-the file is cut back to its last complete line, so it never breaks a later read.
+the file is cut back to its last complete line, so it never breaks a later read. A last line
+that is a whole result short of its newline is kept: the newline is added instead.
 """
 
 from __future__ import annotations
@@ -14,16 +15,10 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
+from qplan.bench.keys import result_key, run_key  # noqa: F401  (run_key: the old import path)
 from qplan.core.errors import InputFileError
 from qplan.core.records import RunResult
-
-
-def run_key(planner: str, model: str | None, seed: int, problem_path: str) -> str:
-    return f"{planner}|{model or '-'}|{seed}|{problem_path}"
-
-
-def result_key(result: RunResult) -> str:
-    return run_key(result.planner, result.model, result.seed, result.problem_path or result.problem)
+from qplan.llm.secrets import redact
 
 
 def iter_results(path: Path) -> Iterator[RunResult]:
@@ -73,15 +68,29 @@ class ResultsFile:
             if handle.read(1) == b"\n":
                 return 0
             data_end = _last_newline(handle, size)
+            handle.seek(data_end)
+            tail = handle.read(size - data_end)
+            if _is_result(tail):
+                handle.seek(size)
+                handle.write(b"\n")
+                return 0
             handle.truncate(data_end)
             return size - data_end
 
     def append(self, result: RunResult) -> None:
-        line = result.model_dump_json() + "\n"
+        line = redact(result.model_dump_json()) + "\n"
         with self._lock, self.path.open("a", encoding="utf-8") as handle:
             handle.write(line)
             handle.flush()
             os.fsync(handle.fileno())
+
+
+def _is_result(data: bytes) -> bool:
+    try:
+        RunResult.model_validate_json(data)
+    except (ValidationError, ValueError):
+        return False
+    return True
 
 
 def _last_newline(handle, size: int) -> int:
@@ -101,5 +110,5 @@ def _last_newline(handle, size: int) -> int:
 
 def write_json_atomic(path: Path, data: dict | str) -> None:
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(data if isinstance(data, str) else json.dumps(data, indent=1) + "\n")
+    tmp.write_text(redact(data if isinstance(data, str) else json.dumps(data, indent=1) + "\n"))
     tmp.replace(path)

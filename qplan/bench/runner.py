@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import multiprocessing
+import os
 import queue
-import signal
 import threading
 import time
 from collections.abc import Callable
@@ -20,7 +20,9 @@ from importlib import metadata
 from pathlib import Path
 
 import qplan
-from qplan.bench.results import ResultsFile, iter_results, run_key, write_json_atomic
+from qplan.bench import rundir, signals
+from qplan.bench.keys import latest_per_run, problem_id, run_key
+from qplan.bench.results import ResultsFile, iter_results, write_json_atomic
 from qplan.core.errors import QplanError, UsageError
 from qplan.core.records import RunResult
 from qplan.planners import registry
@@ -33,10 +35,11 @@ class RunSpec:
     planner: str
     model: str | None
     seed: int
+    problem_id: str = ""  # digest of the problem and domain files (see qplan.bench.keys)
 
     @property
     def key(self) -> str:
-        return run_key(self.planner, self.model, self.seed, self.problem_path)
+        return run_key(self.planner, self.model, self.seed, self.problem_id or self.problem_path)
 
     @property
     def threaded(self) -> bool:
@@ -65,6 +68,9 @@ class BenchConfig:
     max_cost: float | None = None
     domain: str | None = None
     command: list[str] = field(default_factory=list)
+    timeout_s: float | None = None  # per model call
+    deadline_s: float | None = None  # per run
+    retry_errors: bool = True  # rerun runs whose last row is an infrastructure error
 
 
 @dataclass
@@ -104,19 +110,26 @@ class BenchOutcome:
     interrupted: bool = False
     stopped_for_cost: bool = False
     results_path: Path | None = None
+    signal: int | None = None  # the signal that interrupted it (None: Ctrl-C or none)
+    stopped_for_auth: str | None = None  # the credentials error that made it stop starting runs
+    infrastructure_errors: int = 0  # runs of this session that ended in one (retried on resume)
 
 
 def plan_runs(config: BenchConfig) -> list[RunSpec]:
     """The runs a bench asks for, in a fixed order; bad input fails here, before any run."""
     from qplan.domains.load import load_problem, problem_files
 
-    specs = [registry.spec(name) for name in config.planners]
+    from qplan.planners.known_options import check_options
+
+    specs = list({s.name: s for s in (registry.spec(name) for name in config.planners)}.values())
     if not specs:
         raise UsageError("no planner given: pass --planner A,B,...")
     needing = [s.name for s in specs if s.needs_model]
     if needing and not config.model:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
+    check_options([s.name for s in specs], config.planner_options)
     runs = []
+    seen: set[str] = set()
     for path in problem_files(config.problems):
         loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
         domain = loaded.domain_path  # malformed input is reported now, with its file name
@@ -124,9 +137,12 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
             if spec.pddl_only and loaded.kind != "pddl":
                 raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {path} is a "
                                  f"{loaded.kind} task: use bfs or an LLM planner")
-            for seed in config.seeds:
-                runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name,
-                                    config.model if spec.needs_model else None, seed))
+            for seed in dict.fromkeys(config.seeds):
+                run = RunSpec(str(path), str(domain) if domain else None, spec.name,
+                              config.model if spec.needs_model else None, seed, problem_id(path, domain))
+                if run.key not in seen:  # the same problem named twice is one run
+                    seen.add(run.key)
+                    runs.append(run)
     return runs
 
 
@@ -138,7 +154,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     problem = load_problem(spec.problem_path, spec.domain_path)
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
-                         api_base=config["api_base"], planner_options=config["planner_options"])
+                         api_base=config["api_base"], planner_options=config["planner_options"],
+                         timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:
@@ -146,15 +163,13 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
         result = RunResult(problem=problem.key, problem_path=spec.problem_path, domain=problem.domain_name,
                            planner=spec.planner, model=spec.model, success=False, status="error",
                            budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
-                           error=str(exc), failure_mode="error", qplan_version=qplan.__version__)
+                           error=str(exc), failure_mode="error", qplan_version=qplan.__version__,
+                           problem_sha256=spec.problem_id or None, max_steps=config["max_steps"],
+                           planner_options=dict(config["planner_options"]))
         return result.model_dump_json()
     path = Path(trace_dir) / spec.trace_name()
     write_json_atomic(path, trace.model_dump_json() + "\n")
     return result.model_dump_json()
-
-
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def versions() -> dict[str, str]:
@@ -177,7 +192,8 @@ class Bench:
     def shared_config(self) -> dict:
         c = self.config
         return {"budget": c.budget, "accounting": c.accounting, "max_steps": c.max_steps, "cache": c.cache,
-                "api_base": c.api_base, "planner_options": dict(c.planner_options)}
+                "api_base": c.api_base, "planner_options": dict(c.planner_options),
+                "timeout_s": c.timeout_s, "deadline_s": c.deadline_s}
 
     def check_manifest(self) -> dict | None:
         """Refuse to mix runs of different settings in one RUN_DIR."""
@@ -188,8 +204,11 @@ class Bench:
             return None
         try:
             old = json.loads(path.read_text())
-        except ValueError:
+        except (ValueError, OSError):
             raise UsageError(f"{path} is damaged; move it away or use another --out") from None
+        if not isinstance(old, dict):
+            raise UsageError(f"{path} is damaged (it holds a {type(old).__name__}, not a bench manifest); "
+                             "move it away or use another --out")
         for name in ("budget", "accounting", "max_steps", "planner_options"):
             if old.get(name) != self.shared_config()[name]:
                 raise UsageError(f"{self.out} holds a bench with {name}={old.get(name)!r}, not "
@@ -220,29 +239,59 @@ class Bench:
 
     def run(self, on_result: Callable[[RunResult, Tally], None] | None = None,
             on_start: Callable[[Tally], None] | None = None) -> BenchOutcome:
+        """Hold the run folder (one bench at a time) and treat SIGTERM as Ctrl-C while running."""
+        rundir.prepare(self.out)
+        try:
+            with rundir.RunDirLock(self.out), signals.terminate_as_interrupt():
+                outcome = self._run(on_result, on_start)
+        except OSError as exc:  # a full disk, a folder made read-only under us
+            raise rundir.out_error(self.out, exc) from None
+        outcome.signal = signals.last_signal()
+        return outcome
+
+    def _run(self, on_result, on_start) -> BenchOutcome:
+        from qplan.bench.resume import check_settings, finished_keys, is_infrastructure_error
+
         self._started = time.strftime("%Y-%m-%dT%H:%M:%S")
-        self.out.mkdir(parents=True, exist_ok=True)
-        (self.out / "traces").mkdir(exist_ok=True)
         previous = self.check_manifest()
         runs = plan_runs(self.config)
         from qplan.domains.pddl.world import import_pddlgym
 
         import_pddlgym()  # here, in the main thread, before any worker (see import_pddlgym)
+        if any(r.threaded for r in runs):
+            from qplan.llm.store import Store
+
+            Store()  # a damaged or unwritable cache stops the bench now, not every run
         self.results.repair()
-        done = self.results.done_keys()
+        existing = list(iter_results(self.results.path)) if self.results.path.is_file() else []
+        check_settings(existing, self.out, self.shared_config())
+        done = finished_keys(existing, self.config.retry_errors)
         todo = [r for r in runs if r.key not in done]
         tally = Tally(total=len(runs), skipped=len(runs) - len(todo))
         self.write_manifest(previous, len(runs), None, ended=False)
         if on_start:
             on_start(tally)
         outcome = BenchOutcome(tally=tally, results_path=self.results.path)
+
+        def on_finished(result: RunResult, tally: Tally) -> None:
+            if is_infrastructure_error(result):
+                outcome.infrastructure_errors += 1
+                if result.failure_mode == "auth" and outcome.stopped_for_auth is None:
+                    outcome.stopped_for_auth = result.error or "the provider refused the credentials"
+                    self._stop.set()  # every other run would be refused the same way
+            if on_result:
+                on_result(result, tally)
+
         try:
-            self._loop(todo, tally, outcome, on_result)
+            self._loop(todo, tally, outcome, on_finished)
         except KeyboardInterrupt:
             outcome.interrupted = True
         finally:
             self._stop.set()
-            self.write_manifest(previous, len(runs), tally, ended=True)
+            try:
+                self.write_manifest(previous, len(runs), tally, ended=True)
+            except OSError:
+                pass  # the results are what matters; a full disk is reported by the caller
         return outcome
 
     def _loop(self, todo: list[RunSpec], tally: Tally, outcome: BenchOutcome, on_result) -> None:
@@ -253,7 +302,7 @@ class Bench:
         pool = None
         if any(not r.threaded for r in todo):
             pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                       initializer=_ignore_sigint)
+                                       initializer=signals.worker_init, initargs=(os.getpid(),))
         pending = list(todo)
         in_threads = in_procs = 0
         try:
@@ -339,6 +388,6 @@ def load_results(run_dirs: list[str | Path]) -> list[RunResult]:
         if not path.is_file():
             raise UsageError(f"no results.jsonl in {run_dir}")
         out.extend(iter_results(path))
-    return out
+    return latest_per_run(out)
 
 

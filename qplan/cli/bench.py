@@ -42,6 +42,11 @@ def bench(
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
+    timeout: opt.Timeout = None,
+    deadline: opt.Deadline = None,
+    retry_errors: Annotated[bool, typer.Option("--retry-errors/--no-retry-errors",
+                                               help="On resume, rerun runs that ended in an infrastructure error "
+                                                    "(model server, network, timeout).")] = True,
 ) -> None:
     """Run every planner on every problem with every seed; rerun the same command to resume."""
     from qplan.bench.runner import Bench, BenchConfig, plan_runs
@@ -54,7 +59,8 @@ def bench(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
         model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
         cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
-        max_cost=max_cost, domain=str(domain) if domain else None, command=["qplan", *sys.argv[1:]])
+        max_cost=max_cost, domain=str(domain) if domain else None, command=["qplan", *sys.argv[1:]],
+        timeout_s=timeout, deadline_s=deadline, retry_errors=retry_errors)
     if dry_run:
         _dry_run(config, plan_runs(config))
         return
@@ -68,17 +74,25 @@ def bench(
                f"mean WMQ {tally.mean_wmq:.2f}; results in {outcome.results_path}")
     print(summary)
     if outcome.interrupted:
-        raise fail(f"interrupted: {tally.done} finished runs kept, runs in flight discarded; "
-                   f"rerun the same command to resume", 130)
+        what = "terminated" if outcome.signal else "interrupted"
+        raise fail(f"{what}: {tally.done} finished runs kept, runs in flight discarded; "
+                   f"rerun the same command to resume", 128 + outcome.signal if outcome.signal else 130)
+    if outcome.stopped_for_auth:
+        raise fail(f"stopped starting runs: {outcome.stopped_for_auth}", 2)
     if outcome.stopped_for_cost:
         raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
                    "rerun with a higher cap to continue", 1)
+    if outcome.infrastructure_errors:
+        raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, network "
+                   "or deadline); rerun the same command to retry them", 1)
 
 
 def _dry_run(config, runs) -> None:
-    from qplan.bench.results import ResultsFile
+    from qplan.bench.resume import finished_keys
+    from qplan.bench.results import iter_results
 
-    done = ResultsFile(Path(config.out) / "results.jsonl").done_keys()
+    path = Path(config.out) / "results.jsonl"
+    done = finished_keys(iter_results(path), config.retry_errors) if path.is_file() else set()
     left = [r for r in runs if r.key not in done]
     print(f"{len(runs)} runs ({len(runs) - len(left)} already in {config.out}), {len(left)} to run")
     if not config.model or not left:

@@ -16,7 +16,9 @@ F = TypeVar("F", bound=Callable[..., object])
 
 
 def fail(message: str, code: int = 1) -> typer.Exit:
-    print(f"qplan: {message}", file=sys.stderr)
+    from qplan.cli.safe_text import printable
+
+    print(f"qplan: {printable(message)}", file=sys.stderr)
     return typer.Exit(code)
 
 

@@ -64,7 +64,14 @@ def log(
     """The most recent model calls, newest first (hits, misses and failures)."""
     from qplan.llm.store import Store
 
+    from qplan.llm.secrets import redact, redact_value
+
     rows = Store().calls(limit=limit, run_id=run, model=model)
+    for row in rows:  # rows written before replies were redacted, or keys set since
+        row.messages = redact_value(row.messages)
+        row.params = redact_value(row.params)
+        row.response = None if row.response is None else redact(row.response)
+        row.error = None if row.error is None else redact(row.error)
     if json_out:
         for row in rows:
             print(json.dumps(row.__dict__))

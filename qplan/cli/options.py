@@ -24,6 +24,12 @@ Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and wri
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
 Temperature = Annotated[float | None, typer.Option("--temperature", "-t", help="Sampling temperature for LLM planners (default 0.7).")]
 Render = Annotated[str | None, typer.Option("--render", help="State text: 'text' (deterministic, default) or 'llm' (the model writes it).")]
+Timeout = Annotated[
+    float | None, typer.Option("--timeout", min=0.001, help="Seconds one model call may take (default 120); a slow call is retried."),
+]
+Deadline = Annotated[
+    float | None, typer.Option("--deadline", min=0.001, help="Seconds one run may take in all; past it the run ends as an error."),
+]
 PlannerOption = Annotated[
     list[str] | None,
     typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, parse=paper)."),

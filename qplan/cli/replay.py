@@ -27,7 +27,7 @@ def replay(
 
     trace = load_trace(trace_file)
     if rerun:
-        check = rerun_trace(trace)
+        check = rerun_trace(trace, trace_file)
         if json_out:
             print(json.dumps({"reproduced": check.reproduced, "differences": check.differences,
                               "result": check.result.model_dump()}))

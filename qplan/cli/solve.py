@@ -30,20 +30,30 @@ def solve(
     option: opt.PlannerOption = None,
     trace: Annotated[Path | None, typer.Option("--trace", help="Write the full trace as JSON to this file.")] = None,
     json_out: opt.Json = False,
+    timeout: opt.Timeout = None,
+    deadline: opt.Deadline = None,
 ) -> None:
     """Solve one problem and report success, WMQ and the plan."""
     from rich.console import Console
 
     from qplan.cli.display import LiveTrace, summary_table
+    from qplan.cli.writable import check_writable
     from qplan.core.oracle import POLICIES
     from qplan.domains.load import load_problem
+    from qplan.llm.client import CACHE_MODES
     from qplan.planners import registry
+    from qplan.planners.known_options import check_options
     from qplan.planners.run import RunOptions, run_planner
 
     opt.choice(accounting, POLICIES, "accounting policy")
+    opt.choice(cache, CACHE_MODES, "cache mode")
     spec = registry.spec(planner)  # an unknown name fails before any file is read
     if spec.needs_model and not model:
         raise UsageError(f"planner {spec.name} needs a model: pass --model (local/gemma3-270m works offline)")
+    planner_options = opt.planner_options(option, temperature, render)
+    check_options([spec.name], planner_options)
+    if trace is not None:
+        check_writable(trace, "--trace")  # before any model call is paid for
     loaded = load_problem(problem, domain)
     console = Console()
     live = None
@@ -51,13 +61,19 @@ def solve(
         console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
     run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
-                             cache=cache, api_base=api_base,
-                             planner_options=opt.planner_options(option, temperature, render))
+                             cache=cache, api_base=api_base, planner_options=planner_options,
+                             timeout_s=timeout, deadline_s=deadline)
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 
+    trace_error = None
     if trace is not None:
-        trace.parent.mkdir(parents=True, exist_ok=True)
-        trace.write_text(run_trace.model_dump_json(indent=1) + "\n")
+        from qplan.llm.secrets import redact
+
+        try:
+            trace.parent.mkdir(parents=True, exist_ok=True)
+            trace.write_text(redact(run_trace.model_dump_json(indent=1)) + "\n")
+        except OSError as exc:  # the result is still printed below
+            trace_error = f"could not write the trace to {trace}: {exc.strerror}"
     if json_out:
         sys.stdout.write(result.model_dump_json() + "\n")
     elif console.is_terminal:
@@ -69,6 +85,10 @@ def solve(
               f"budget={result.budget} plan_length={result.plan_length}")
         for action in result.plan:
             print(action)
+    if trace_error:
+        raise fail(trace_error, 2)
+    if result.failure_mode == "auth":
+        raise fail(f"not solved: {result.error}", 2)
     if not result.success:
         reason = result.error or result.status
         if result.status == "budget_exhausted" and not result.error:

@@ -37,7 +37,9 @@ def validate(
     if json_out:
         print(json.dumps(payload))
     else:
-        print(verdict.summary())
+        from qplan.cli.safe_text import printable
+
+        print(printable(verdict.summary()))
         if val_verdict is not None:
             agree = "agrees" if val_verdict.valid == verdict.valid else "DISAGREES"
             print(f"VAL: {'valid' if val_verdict.valid else 'invalid'} ({agree})")

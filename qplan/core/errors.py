@@ -81,3 +81,7 @@ class CacheMissError(LLMError):
 
 class TranscriptError(LLMError):
     """A recorded-model transcript is missing, unreadable, or has no reply left."""
+
+
+class DeadlineExceeded(QplanError):
+    """A run passed its wall-clock deadline (``--deadline``); it ends as an infrastructure error."""

@@ -155,6 +155,11 @@ class RunResult(Record):
     invalid_queries: int = 0
     repeated_queries: int = 0
     qplan_version: str = ""
+    # What makes runs comparable, kept in every row so a run folder can be checked from its
+    # results alone (older rows lack them: None).
+    problem_sha256: str | None = None
+    max_steps: int | None = None
+    planner_options: dict[str, object] | None = None
 
     @property
     def optimal(self) -> bool:

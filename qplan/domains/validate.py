@@ -69,7 +69,8 @@ def read_plan_file(path: str | Path) -> PlanText:
     p = Path(path)
     if not p.is_file():
         raise PlanFileError(f"plan file not found: {p}")
-    return parse_plan(p.read_text(errors="replace"))
+    # utf-8-sig: a byte-order mark at the start is not part of the first action (VAL skips it too).
+    return parse_plan(p.read_text(encoding="utf-8-sig", errors="replace"))
 
 
 def validate_plan(world: WorldModel, actions: list[str]) -> PlanVerdict:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from pydantic import BaseModel
 
-from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, UsageError
+from qplan.core.errors import CacheMissError, DeadlineExceeded, LLMAuthError, LLMError, UsageError
 from qplan.llm.retry import looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
@@ -75,6 +75,7 @@ class LLMSettings:
     timeout_s: float = 120.0
     max_wait_s: float = 30.0
     api_base: str | None = None
+    deadline: float | None = None  # time.monotonic() past which no call starts or waits (--deadline)
 
 
 def cache_key(model: str, messages: list[dict], params: dict, sample_index: int) -> str:
@@ -163,16 +164,17 @@ class LLMClient:
         litellm = import_litellm()
         check_model_string(litellm, model)
         kwargs: dict[str, object] = {"model": model, "messages": messages, "temperature": params["temperature"],
-                                     "timeout": self.settings.timeout_s, "num_retries": 0, "metadata": metadata}
+                                     "timeout": self._time_left(), "num_retries": 0, "metadata": metadata}
         for name in ("seed", "max_tokens", "stop", "api_base"):
             if params[name] is not None:
                 kwargs[name] = params[name]
         attempts = 0
         started = time.perf_counter()
         try:
-            for attempt in retrying(self.settings.attempts, self.settings.max_wait_s, self._sleep, model):
+            for attempt in retrying(self.settings.attempts, self.settings.max_wait_s, self._wait, model):
                 with attempt:
                     attempts += 1
+                    kwargs["timeout"] = self._time_left()
                     with concurrency_limit():
                         started = time.perf_counter()
                         response = litellm.completion(**kwargs)
@@ -189,17 +191,33 @@ class LLMClient:
         usage = getattr(response, "usage", None)
         prompt_tokens = int(getattr(usage, "prompt_tokens", 0) or 0)
         completion_tokens = int(getattr(usage, "completion_tokens", 0) or 0)
-        text = response.choices[0].message.content or ""
+        # A key echoed in a reply must not reach the trace, the cache or the log.
+        text = redact(response.choices[0].message.content or "")
         return Completion(text=text, model=model, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens,
                           cost_usd=price(litellm, model, prompt_tokens, completion_tokens), latency_s=latency,
                           cached=False, cache_key=key, sample_index=sample, attempts=attempts)
+
+    def _time_left(self) -> float:
+        """The per-call timeout, cut to what the run's deadline leaves; past it, the run ends."""
+        if self.settings.deadline is None:
+            return self.settings.timeout_s
+        left = self.settings.deadline - time.monotonic()
+        if left <= 0:
+            raise DeadlineExceeded("the run passed its --deadline while waiting for the model")
+        return min(self.settings.timeout_s, left)
+
+    def _wait(self, seconds: float) -> None:
+        if self.settings.deadline is not None and time.monotonic() + seconds >= self.settings.deadline:
+            raise DeadlineExceeded("the run passed its --deadline while waiting to retry a model call")
+        self._sleep(seconds)
 
     @staticmethod
     def _describe(model: str, exc: BaseException, attempts: int) -> str:
         inner = own_error(exc)
         if inner is not None:
             return redact(str(inner))
-        text = " ".join(str(exc).split())
+        # Providers sometimes put a whole traceback in the message: keep the text before it.
+        text = " ".join(str(exc).split("Traceback (most recent call last)")[0].split())
         name = type(exc).__name__
         for prefix in ("litellm.", f"{name}: ", "litellm.", f"{name}: "):
             text = text.removeprefix(prefix)

@@ -13,7 +13,13 @@ def qplan_home() -> Path:
     else:
         base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
         home = Path(base) / "qplan"
-    home.mkdir(parents=True, exist_ok=True)
+    try:
+        home.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        from qplan.core.errors import InputFileError
+
+        raise InputFileError(f"cannot create qplan's data folder {home}: {exc.strerror}; "
+                             "set QPLAN_HOME to a writable folder") from None
     return home
 
 

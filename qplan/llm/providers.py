@@ -24,6 +24,26 @@ def _words(messages: list[dict]) -> int:
     return sum(len(str(m.get("content", "")).split()) for m in messages)
 
 
+def guarded(provider: str, produce):
+    """Run a provider's handler; a bug or a malformed reply in it is final, not a transient error.
+
+    litellm wraps whatever a custom handler raises in a retryable error with the traceback in
+    its text; an LLMError raised here is recognised as qplan's own and ends the call at once.
+    """
+    from qplan.core.errors import LLMError, QplanError
+
+    try:
+        text = produce()
+    except QplanError:
+        raise
+    except Exception as exc:
+        detail = " ".join(str(exc).split())[:160]
+        raise LLMError(f"the {provider} model failed: {type(exc).__name__}: {detail}") from None
+    if not isinstance(text, str):
+        raise LLMError(f"the {provider} model returned {type(text).__name__}, not text")
+    return text
+
+
 def register(litellm) -> None:
     global _registered
     if _registered:
@@ -36,7 +56,7 @@ def register(litellm) -> None:
             from qplan.llm.fake import scripted
 
             metadata = dict((litellm_params or {}).get("metadata") or {})
-            text = scripted(model).answer(messages, dict(optional_params), metadata)
+            text = guarded("fake", lambda: scripted(model).answer(messages, dict(optional_params), metadata))
             return _response(litellm, model, text, _words(messages), len(text.split()))
 
     class Replay(litellm.CustomLLM):
@@ -46,7 +66,7 @@ def register(litellm) -> None:
             from qplan.llm.replay import answer
 
             metadata = dict((litellm_params or {}).get("metadata") or {})
-            text = answer(model, metadata)
+            text = guarded("replay", lambda: answer(model, metadata))
             return _response(litellm, model, text, _words(messages), len(text.split()))
 
     class Local(litellm.CustomLLM):
@@ -56,9 +76,11 @@ def register(litellm) -> None:
             from qplan.llm.local import local_model
 
             params = dict(optional_params)
-            text, prompt_tokens, completion_tokens = local_model(model).complete(
+            reply = []
+            text = guarded("local", lambda: reply.extend(local_model(model).complete(
                 messages, float(params.get("temperature", 0.7)), params.get("max_tokens"),
-                params.get("stop"), params.get("seed"))
+                params.get("stop"), params.get("seed"))) or reply[0])
+            _, prompt_tokens, completion_tokens = reply
             return _response(litellm, model, text, prompt_tokens, completion_tokens)
 
     litellm.custom_provider_map = [

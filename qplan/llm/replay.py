@@ -29,14 +29,18 @@ def _read(path: Path) -> dict[str, list[str]]:
     if not path.is_file():
         raise TranscriptError(f"transcript file not found: {path}")
     table: dict[str, list[str]] = {}
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TranscriptError(f"cannot read transcript {path}: {type(exc).__name__}") from None
+    for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
         try:
             row = json.loads(line)
             problem, responses = row["problem"], row["responses"]
         except (ValueError, KeyError, TypeError) as exc:
-            raise TranscriptError(f"{path}:{number}: not a transcript line (needs 'problem' and 'responses')") from exc
+            raise TranscriptError(f"{path}:{number}: not a transcript line (needs 'problem' and 'responses')") from None
         if not isinstance(responses, list) or not all(isinstance(r, str) for r in responses):
             raise TranscriptError(f"{path}:{number}: 'responses' must be a list of strings")
         table[str(problem)] = responses

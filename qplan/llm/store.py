@@ -6,6 +6,7 @@ ordered list of named migrations, each applied once inside an immediate transact
 
 from __future__ import annotations
 
+import functools
 import json
 import sqlite3
 import threading
@@ -13,7 +14,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from qplan.core.errors import InputFileError
 from qplan.llm.paths import store_path
+from qplan.llm.secrets import redact
 
 MIGRATIONS: list[tuple[str, str]] = [
     (
@@ -77,14 +80,45 @@ class CallRow:
     attempts: int
 
 
+def damaged(path: Path, exc: Exception) -> InputFileError:
+    """A cache file SQLite cannot use: name it and say how to start over."""
+    reason = " ".join(str(exc).split())[:120]
+    if isinstance(exc, sqlite3.OperationalError) and "readonly" in reason:
+        return InputFileError(f"the LLM cache {path} is read-only ({reason}); set QPLAN_HOME to a writable folder")
+    return InputFileError(f"the LLM cache {path} is damaged or not a qplan cache ({reason}); move it away "
+                          f"(or delete it, losing the cached replies) and qplan starts a fresh one")
+
+
+def _guarded(method):
+    """SQLite's errors on a damaged file become one clear line naming the file."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except sqlite3.DatabaseError as exc:
+            if "locked" in str(exc) or "busy" in str(exc):
+                raise
+            raise damaged(self.path, exc) from None
+
+    return wrapper
+
+
 class Store:
     """One database file; a connection per thread."""
 
     def __init__(self, path: str | Path | None = None):
         self.path = Path(path) if path else store_path()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputFileError(f"cannot create {self.path.parent} for the LLM cache: {exc.strerror}; "
+                                 "set QPLAN_HOME to a writable folder") from None
         self._local = threading.local()
-        self._migrate()
+        try:
+            self._migrate()
+        except sqlite3.DatabaseError as exc:
+            raise damaged(self.path, exc) from None
 
     def _conn(self) -> sqlite3.Connection:
         conn = getattr(self._local, "conn", None)
@@ -111,33 +145,39 @@ class Store:
             conn.execute("ROLLBACK")
             raise
 
+    @_guarded
     def applied_migrations(self) -> list[str]:
         return [row[0] for row in self._conn().execute("SELECT name FROM migrations ORDER BY name")]
 
     # -- cache ----------------------------------------------------------------
+    @_guarded
     def get(self, key: str) -> CachedReply | None:
         row = self._conn().execute(
             "SELECT text, prompt_tokens, completion_tokens, cost_usd FROM cache WHERE key = ?", (key,)
         ).fetchone()
         return CachedReply(*row) if row else None
 
+    @_guarded
     def put(self, key: str, model: str, reply: CachedReply) -> None:
         self._conn().execute(
             "INSERT OR REPLACE INTO cache VALUES (?, ?, ?, ?, ?, ?, ?)",
-            (key, model, reply.text, reply.prompt_tokens, reply.completion_tokens, reply.cost_usd, time.time()),
+            (key, model, redact(reply.text), reply.prompt_tokens, reply.completion_tokens, reply.cost_usd, time.time()),
         )
 
     # -- call log -------------------------------------------------------------
+    @_guarded
     def log_call(self, *, run_id: str | None, model: str, params: dict, messages: list, response: str | None,
                  prompt_tokens: int, completion_tokens: int, cost_usd: float | None, latency_s: float,
                  cached: bool, cache_key: str | None, error: str | None, attempts: int) -> None:
         self._conn().execute(
             "INSERT INTO calls (at, run_id, model, params, messages, response, prompt_tokens, completion_tokens,"
             " cost_usd, latency_s, cached, cache_key, error, attempts) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-            (time.time(), run_id, model, json.dumps(params, sort_keys=True), json.dumps(messages), response,
-             prompt_tokens, completion_tokens, cost_usd, latency_s, int(cached), cache_key, error, attempts),
+            (time.time(), run_id, model, redact(json.dumps(params, sort_keys=True)), redact(json.dumps(messages)),
+             None if response is None else redact(response), prompt_tokens, completion_tokens, cost_usd, latency_s,
+             int(cached), cache_key, None if error is None else redact(error), attempts),
         )
 
+    @_guarded
     def calls(self, limit: int = 20, run_id: str | None = None, model: str | None = None) -> list[CallRow]:
         where, args = [], []
         if run_id:
@@ -155,6 +195,7 @@ class Store:
         return [CallRow(r[0], r[1], r[2], r[3], json.loads(r[4]), json.loads(r[5]), r[6], r[7], r[8], r[9], r[10],
                         bool(r[11]), r[12], r[13], r[14]) for r in rows]
 
+    @_guarded
     def stats(self, run_id: str | None = None) -> list[dict]:
         """Per model: calls, cache hits, errors, tokens and cost (cost is None if any call's is unknown)."""
         sql = ("SELECT model, COUNT(*), SUM(cached), SUM(error IS NOT NULL), SUM(prompt_tokens), SUM(completion_tokens),"

@@ -23,6 +23,7 @@ class PlanningTask:
     model: str | None = None
     llm: object | None = None  # qplan.llm.client.LLMClient for planners that need a model
     rng: random.Random = field(default_factory=random.Random)
+    deadline: float | None = None  # time.monotonic() by which the run must end (--deadline)
 
 
 @dataclass

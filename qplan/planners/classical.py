@@ -8,9 +8,21 @@ through the world model by the runner like every other plan.
 
 from __future__ import annotations
 
+import time
+
 from qplan.core.records import SearchStats
 from qplan.planners.base import Outcome, Planner, PlanningTask
 from qplan.planners.fd import run_fd
+
+
+FD_TIME_LIMIT_S = 300.0
+
+
+def fd_time_limit(deadline: float | None) -> float:
+    """Fast Downward's own time limit: the run's time left, at most ``FD_TIME_LIMIT_S``."""
+    if deadline is None:
+        return FD_TIME_LIMIT_S
+    return max(1.0, min(FD_TIME_LIMIT_S, deadline - time.monotonic()))
 
 
 class ClassicalPlanner(Planner):
@@ -18,8 +30,18 @@ class ClassicalPlanner(Planner):
 
     def solve(self, task: PlanningTask) -> Outcome:
         problem = task.problem
+        if task.oracle.is_goal(task.oracle.initial_state):
+            # Fast Downward refuses an empty goal; the empty plan solves it with no query.
+            return Outcome(status="solved", plan=[], external_wmq=0)
+        budget = task.oracle.budget
         result = run_fd(problem.domain_path, problem.problem_path,
-                        str(self.options["search"]), str(self.options["heuristic"]))
+                        str(self.options["search"]), str(self.options["heuristic"]),
+                        timeout_s=fd_time_limit(task.deadline),
+                        max_evaluated=None if budget is None else budget + 1)
+        if result.budget_spent:
+            return Outcome(status="budget_exhausted", external_wmq=max(result.evaluated - 1, 0),
+                           failure_mode="budget_exhausted",
+                           error=f"Fast Downward stopped after evaluating {result.evaluated} states, past the budget")
         stats = SearchStats(expanded=result.expanded, generated=result.generated,
                             evaluated=result.evaluated, search_time_s=result.search_time_s)
         wmq = max(result.evaluated - 1, 0)

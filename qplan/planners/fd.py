@@ -6,13 +6,14 @@ temporary directory of its own.
 
 from __future__ import annotations
 
+import math
 import re
-import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from qplan.core.children import Stopped, run_child
 from qplan.core.errors import PlannerFailure
 from qplan.core.wheels import wheel_file
 from qplan.domains.actions import format_action, split_action
@@ -28,6 +29,9 @@ HEURISTICS = {"lmcut": "lmcut()", "ff": "ff()", "cg": "cg()", "blind": "blind()"
 _SOLVED = {0, 1, 2, 3}
 _UNSOLVABLE = {10, 11}
 _INPUT_ERRORS = {30, 31, 33, 36}
+_OUT_OF_TIME = {23, 24}
+# Progress lines: "[g=3, 17 evaluated, 4 expanded, ...]" and "f = 5, 17 evaluated, ...".
+_EVALUATED = re.compile(r"\b(\d+) evaluated\b")
 
 
 @dataclass
@@ -40,6 +44,7 @@ class FDResult:
     evaluated: int
     search_time_s: float | None
     search_config: str
+    budget_spent: bool = False  # stopped once it had evaluated more states than the budget allows
 
 
 def driver_path() -> Path:
@@ -57,29 +62,47 @@ def _count(pattern: str, text: str) -> int:
 
 
 def run_fd(domain: str | Path, problem: str | Path, search: str = "astar", heuristic: str = "lmcut",
-           timeout_s: float = 300.0) -> FDResult:
-    """Solve with Fast Downward; returns the plan in canonical action form and search counts."""
+           timeout_s: float = 300.0, max_evaluated: int | None = None) -> FDResult:
+    """Solve with Fast Downward; returns the plan in canonical action form and search counts.
+
+    ``timeout_s`` goes to Fast Downward's own ``--overall-time-limit`` (a little later the
+    process group is killed as a backstop). With ``max_evaluated`` the search is stopped as
+    soon as its progress lines report more evaluated states than that.
+    """
     config = search_config(search, heuristic)
+    limit = max(1, math.ceil(timeout_s))
     with tempfile.TemporaryDirectory(prefix="qplan-fd-") as work:
         plan_file = Path(work) / "plan"
-        cmd = [sys.executable, str(driver_path()), "--plan-file", str(plan_file),
+        cmd = [sys.executable, str(driver_path()), "--overall-time-limit", f"{limit}s", "--plan-file", str(plan_file),
                str(Path(domain).resolve()), str(Path(problem).resolve()), "--search", config]
+        seen = [0]
+
+        def watch(line: str) -> str | None:
+            found = _EVALUATED.search(line)
+            if found:
+                seen[0] = max(seen[0], int(found.group(1)))
+                if max_evaluated is not None and seen[0] > max_evaluated:
+                    return "budget"
+            return None
+
         try:
-            proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)
-        except subprocess.TimeoutExpired as exc:
-            raise PlannerFailure(f"Fast Downward ran past {timeout_s:.0f} s on {problem}") from exc
-        out = proc.stdout
-        if proc.returncode in _INPUT_ERRORS:
-            last = (proc.stderr.strip() or out.strip()).splitlines()
+            code, out, err = run_child(cmd, work, limit + 15, watch)
+        except Stopped:
+            return FDResult(solved=False, unsolvable=False, plan=[], expanded=0, generated=0, evaluated=seen[0],
+                            search_time_s=None, search_config=config, budget_spent=True)
+        if code is None or code in _OUT_OF_TIME:
+            raise PlannerFailure(f"Fast Downward ran past its time limit of {limit} s on {problem}")
+        if code in _INPUT_ERRORS:
+            last = (err.strip() or out.strip()).splitlines()
             raise PlannerFailure(f"Fast Downward could not read {problem}: {last[-1] if last else 'input error'}")
-        solved = proc.returncode in _SOLVED and plan_file.is_file()
-        if not solved and proc.returncode not in _UNSOLVABLE:
-            raise PlannerFailure(f"Fast Downward failed on {problem} (exit code {proc.returncode})")
+        solved = code in _SOLVED and plan_file.is_file()
+        if not solved and code not in _UNSOLVABLE:
+            raise PlannerFailure(f"Fast Downward failed on {problem} (exit code {code})")
         plan = _read_plan(plan_file) if solved else []
     time_match = re.findall(r"Search time: ([\d.]+)s", out)
     return FDResult(
         solved=solved,
-        unsolvable=proc.returncode in _UNSOLVABLE,
+        unsolvable=code in _UNSOLVABLE,
         plan=plan,
         expanded=_count(r"Expanded (\d+) state", out),
         generated=_count(r"Generated (\d+) state", out),

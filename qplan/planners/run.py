@@ -9,7 +9,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import qplan
-from qplan.core.errors import BudgetExhausted, QplanError, UsageError
+from qplan.core.digest import problem_digest
+from qplan.core.errors import BudgetExhausted, DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
@@ -28,6 +29,13 @@ class RunOptions:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    timeout_s: float | None = None  # per model call (default: the LLM layer's)
+    deadline_s: float | None = None  # wall-clock limit of the whole run
+
+
+# failure_mode of runs that ended because something outside the planner failed (the model's
+# server, the network, the clock); a resumed bench runs them again.
+INFRASTRUCTURE = ("infrastructure", "auth", "deadline")
 
 
 def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
@@ -43,6 +51,8 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
         "model": options.model,
         "api_base": options.api_base,
         "planner_options": dict(options.planner_options),
+        "timeout_s": options.timeout_s,
+        "deadline_s": options.deadline_s,
     }
 
 
@@ -50,7 +60,13 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
     return RunOptions(budget=config.get("budget"), seed=int(config.get("seed", 0)),
                       accounting=str(config.get("accounting", "unique")), max_steps=int(config.get("max_steps", 20)),
                       model=config.get("model"), cache=cache, api_base=config.get("api_base"),
-                      planner_options=dict(config.get("planner_options") or {}))
+                      planner_options=dict(config.get("planner_options") or {}),
+                      timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
+
+
+def _check_deadline(deadline: float) -> None:
+    if time.monotonic() > deadline:
+        raise DeadlineExceeded("the run passed its --deadline")
 
 
 def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions | None = None,
@@ -75,15 +91,20 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
     if listener:
         oracle.subscribe(listener)
+    deadline = None if options.deadline_s is None else time.monotonic() + options.deadline_s
+    if deadline is not None:
+        oracle.subscribe(lambda _event: _check_deadline(deadline))
     llm = None
     if spec.needs_model:
         from qplan.llm.client import LLMClient, LLMSettings
 
-        llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
-                        run_id=run_id)
+        settings = LLMSettings(cache=options.cache, api_base=options.api_base, deadline=deadline)
+        if options.timeout_s is not None:
+            settings.timeout_s = options.timeout_s
+        llm = LLMClient(settings, store=options.llm_store, run_id=run_id)
     task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
                         model=options.model if spec.needs_model else None, llm=llm,
-                        rng=random.Random(options.seed))
+                        rng=random.Random(options.seed), deadline=deadline)
 
     started = time.perf_counter()
     try:
@@ -93,6 +114,12 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
                           steps=getattr(planner, "step_index", 0) + 1)
     except UsageError:
         raise
+    except DeadlineExceeded as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="deadline")
+    except LLMAuthError as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="auth")
+    except LLMError as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="infrastructure")
     except QplanError as exc:
         outcome = Outcome(status="error", error=str(exc), failure_mode="error")
     wall = time.perf_counter() - started
@@ -142,6 +169,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
+        problem_sha256=problem_digest(problem.problem_path, problem.domain_path),
+        max_steps=options.max_steps,
+        planner_options=dict(options.planner_options),
     )
     # The trace keeps the outcome too, so a replay can compare against it.
     trace.config["plan"] = list(result.plan)
