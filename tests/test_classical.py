@@ -51,7 +51,8 @@ def test_count_past_budget_is_not_a_success():
     loaded = load_problem(PROBLEM)
     result, _ = run_planner(loaded, "classical:astar-blind", RunOptions(budget=1))
     assert result.wmq > 1
-    assert result.status == "budget_exhausted" and not result.success and result.plan
+    # Fast Downward is stopped once it has spent the budget, so it returns no plan.
+    assert result.status == "budget_exhausted" and not result.success and result.plan == []
 
 
 def test_unsolvable_problem_ends_with_no_plan(tmp_path):

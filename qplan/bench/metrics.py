@@ -60,7 +60,13 @@ def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
 
 
 def table(results: Iterable[RunResult]) -> list[Row]:
-    return [row(key, runs) for key, runs in grouped(results).items()]
+    """One row per domain x planner x model x budget x accounting: runs measured against
+    different budgets are never pooled."""
+    groups: dict[tuple, list[RunResult]] = {}
+    for r in results:
+        groups.setdefault((*group_key(r), r.budget, r.accounting), []).append(r)
+    order = sorted(groups, key=lambda k: (k[:3], -1 if k[3] is None else k[3], k[4]))
+    return [row(key[:3], groups[key]) for key in order]
 
 
 def success_curve(runs: list[RunResult], max_budget: int | None = None) -> list[tuple[int, float]]:

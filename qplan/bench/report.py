@@ -12,7 +12,7 @@ from pathlib import Path
 from qplan.bench.metrics import Row
 from qplan.bench.reference import PAPER, PAPER_LLM, domain_family
 
-COLUMNS = [("domain", "domain"), ("planner", "planner"), ("model", "model"), ("runs", "runs"),
+COLUMNS = [("domain", "domain"), ("planner", "planner"), ("model", "model"), ("budget", "budget"), ("runs", "runs"),
            ("success", "success"), ("mean_wmq", "mean WMQ"), ("median_wmq", "median WMQ"),
            ("optimality", "optimal"), ("mean_llm_calls", "LLM calls"), ("mean_prompt_tokens", "prompt tok"),
            ("mean_completion_tokens", "completion tok"), ("cost_usd", "cost USD")]
@@ -46,7 +46,7 @@ def reference_rows(rows: list[Row]) -> list[list[str]]:
         seen.add(key)
         success, wmq = PAPER[family][planner]
         calls, tokens = PAPER_LLM.get(planner, (None, None)) if family == "blocksworld" else (None, None)
-        out.append([family, f"{planner} (paper)", "gpt-4-turbo" if planner != "classical" else "-", "-",
+        out.append([family, f"{planner} (paper)", "gpt-4-turbo" if planner != "classical" else "-", "20", "-",
                     f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-",
                     "-" if calls is None else f"{calls:.2f}", "-" if tokens is None else f"{tokens:.0f}", "-", "-"])
     return out

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+from qplan.core.errors import DeadlineExceeded, PlannerFailure, UsageError
 from qplan.core.records import SearchStats
 from qplan.planners.base import Outcome, Planner, PlanningTask
 from qplan.planners.fd import run_fd
@@ -18,15 +19,29 @@ from qplan.planners.fd import run_fd
 FD_TIME_LIMIT_S = 300.0
 
 
-def fd_time_limit(deadline: float | None) -> float:
-    """Fast Downward's own time limit: the run's time left, at most ``FD_TIME_LIMIT_S``."""
+def fd_time_limit(deadline: float | None, limit: float = FD_TIME_LIMIT_S) -> float:
+    """Fast Downward's own time limit: ``limit`` (the time_limit option), cut to the run's time left."""
     if deadline is None:
-        return FD_TIME_LIMIT_S
-    return max(1.0, min(FD_TIME_LIMIT_S, deadline - time.monotonic()))
+        return limit
+    return max(1.0, min(limit, deadline - time.monotonic()))
 
 
 class ClassicalPlanner(Planner):
+    """Options: time_limit (seconds, 300): Fast Downward's own ``--overall-time-limit``.
+
+    With a budget, the search is also stopped at the first progress line that reports more
+    evaluated states than the budget allows (Fast Downward prints its count only there).
+    """
+
     needs_model = False
+
+    def time_limit(self) -> float:
+        from qplan.planners.llm_base import option
+
+        limit = option(self.options, "time_limit", FD_TIME_LIMIT_S, float)
+        if limit <= 0:
+            raise UsageError(f"planner option time_limit must be positive, not {limit}")
+        return limit
 
     def solve(self, task: PlanningTask) -> Outcome:
         problem = task.problem
@@ -34,14 +49,20 @@ class ClassicalPlanner(Planner):
             # Fast Downward refuses an empty goal; the empty plan solves it with no query.
             return Outcome(status="solved", plan=[], external_wmq=0)
         budget = task.oracle.budget
-        result = run_fd(problem.domain_path, problem.problem_path,
-                        str(self.options["search"]), str(self.options["heuristic"]),
-                        timeout_s=fd_time_limit(task.deadline),
-                        max_evaluated=None if budget is None else budget + 1)
+        try:
+            result = run_fd(problem.domain_path, problem.problem_path,
+                            str(self.options["search"]), str(self.options["heuristic"]),
+                            timeout_s=fd_time_limit(task.deadline, self.time_limit()),
+                            max_evaluated=None if budget is None else budget + 1)
+        except PlannerFailure:
+            if task.deadline is not None and time.monotonic() >= task.deadline - 0.5:
+                raise DeadlineExceeded("the run passed its --deadline (Fast Downward was stopped)") from None
+            raise
         if result.budget_spent:
             return Outcome(status="budget_exhausted", external_wmq=max(result.evaluated - 1, 0),
                            failure_mode="budget_exhausted",
-                           error=f"Fast Downward stopped after evaluating {result.evaluated} states, past the budget")
+                           error=f"budget exhausted: Fast Downward was stopped after evaluating {result.evaluated} "
+                                 f"states, more than a budget of {budget} allows")
         stats = SearchStats(expanded=result.expanded, generated=result.generated,
                             evaluated=result.evaluated, search_time_s=result.search_time_s)
         wmq = max(result.evaluated - 1, 0)

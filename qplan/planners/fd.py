@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
 import sys
 import tempfile
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ HEURISTICS = {"lmcut": "lmcut()", "ff": "ff()", "cg": "cg()", "blind": "blind()"
 _SOLVED = {0, 1, 2, 3}
 _UNSOLVABLE = {10, 11}
 _INPUT_ERRORS = {30, 31, 33, 36}
-_OUT_OF_TIME = {23, 24}
+_OUT_OF_TIME = {21, 23, 24}
 # Progress lines: "[g=3, 17 evaluated, 4 expanded, ...]" and "f = 5, 17 evaluated, ...".
 _EVALUATED = re.compile(r"\b(\d+) evaluated\b")
 
@@ -73,7 +74,10 @@ def run_fd(domain: str | Path, problem: str | Path, search: str = "astar", heuri
     limit = max(1, math.ceil(timeout_s))
     with tempfile.TemporaryDirectory(prefix="qplan-fd-") as work:
         plan_file = Path(work) / "plan"
-        cmd = [sys.executable, str(driver_path()), "--overall-time-limit", f"{limit}s", "--plan-file", str(plan_file),
+        # Line-buffered output, so progress lines (and the budget check on them) come as they happen.
+        line_buffered = [shutil.which("stdbuf"), "-oL"] if shutil.which("stdbuf") else []
+        cmd = [*line_buffered, sys.executable, "-u", str(driver_path()), "--overall-time-limit", f"{limit}s",
+               "--plan-file", str(plan_file),
                str(Path(domain).resolve()), str(Path(problem).resolve()), "--search", config]
         seen = [0]
 

@@ -15,6 +15,8 @@ _EXTRA = {"boomerang": ("parse",), "toi-bfs": ("k", "beam"), "toi-dfs": ("k", "t
 
 def option_names(planner: str) -> tuple[str, ...]:
     spec = registry.spec(planner)
+    if spec.family == "classical":
+        return ("time_limit",)
     if not spec.needs_model:
         return ()
     return _LLM + _EXTRA.get(spec.name, ())
