@@ -64,6 +64,13 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
                       timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
 
 
+def _digest_or_none(problem: LoadedProblem) -> str | None:
+    try:
+        return problem_digest(problem.problem_path, problem.domain_path)
+    except (OSError, TypeError):  # a problem built in memory has no file to digest
+        return None
+
+
 def _check_deadline(deadline: float) -> None:
     if time.monotonic() > deadline:
         raise DeadlineExceeded("the run passed its --deadline")
@@ -169,7 +176,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
-        problem_sha256=problem_digest(problem.problem_path, problem.domain_path),
+        problem_sha256=_digest_or_none(problem),
         max_steps=options.max_steps,
         planner_options=dict(options.planner_options),
     )
