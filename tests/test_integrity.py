@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 
 from qplan.bench.keys import latest_per_run, result_key
 from qplan.bench.results import ResultsFile, iter_results
+from qplan.bench.rundir import RunDirLock
 from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
 from tests.conftest import DOMAINS
@@ -128,8 +129,23 @@ def test_sigterm_behaves_like_ctrl_c_and_exits_143(tmp_path, qplan_home):
     one_per_run(out, 3)
     assert json.loads((out / "run.json").read_text())["sessions"][-1]["ended"]
     assert_no_process_left(tag)
-    # The lock went with it: the folder can be used again at once.
-    assert cli("bench", *args[1:], "--dry-run").exit_code == 0
+    # The lock went with it: the folder can be taken again at once.
+    with RunDirLock(out):
+        pass
+
+
+def test_the_lock_is_refused_while_held_and_released_on_an_error(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "results.jsonl").symlink_to("/dev/full")
+    with RunDirLock(out):
+        refused = cli("bench", P1, "--planner", "bfs", "--out", out)
+        assert refused.exit_code == 2
+        assert_one_error_line(refused.stderr, "in use by another qplan bench", f"process {os.getpid()}")
+    failed = cli("bench", P1, "--planner", "bfs", "--out", out)  # fails on the full file...
+    assert failed.exit_code == 2 and "no space left" in failed.stderr
+    with RunDirLock(out):  # ...and still lets go of the folder
+        pass
 
 
 # -- 2: duplicated input is one run -----------------------------------------------------------

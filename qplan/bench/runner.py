@@ -118,7 +118,6 @@ class BenchOutcome:
 def plan_runs(config: BenchConfig) -> list[RunSpec]:
     """The runs a bench asks for, in a fixed order; bad input fails here, before any run."""
     from qplan.domains.load import load_problem, problem_files
-
     from qplan.planners.known_options import check_options
 
     specs = list({s.name: s for s in (registry.spec(name) for name in config.planners)}.values())

@@ -88,8 +88,8 @@ def bench(
 
 
 def _dry_run(config, runs) -> None:
-    from qplan.bench.resume import finished_keys
     from qplan.bench.results import iter_results
+    from qplan.bench.resume import finished_keys
 
     path = Path(config.out) / "results.jsonl"
     done = finished_keys(iter_results(path), config.retry_errors) if path.is_file() else set()

@@ -32,7 +32,9 @@ def clean_exit(fn: F) -> F:
         except QplanError as exc:
             raise fail(str(exc), exc.exit_code) from None
         except KeyboardInterrupt:
-            raise fail("interrupted", 130) from None
+            signals = sys.modules.get("qplan.bench.signals")  # SIGTERM during a bench: 128 + 15
+            signum = signals.last_signal() if signals else None
+            raise fail("terminated" if signum else "interrupted", 128 + signum if signum else 130) from None
         except (typer.Exit, typer.Abort, SystemExit):
             raise
         except Exception as exc:  # a bug: still one line unless the user asks for more

@@ -62,9 +62,8 @@ def log(
     json_out: opt.Json = False,
 ) -> None:
     """The most recent model calls, newest first (hits, misses and failures)."""
-    from qplan.llm.store import Store
-
     from qplan.llm.secrets import redact, redact_value
+    from qplan.llm.store import Store
 
     rows = Store().calls(limit=limit, run_id=run, model=model)
     for row in rows:  # rows written before replies were redacted, or keys set since

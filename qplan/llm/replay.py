@@ -39,7 +39,7 @@ def _read(path: Path) -> dict[str, list[str]]:
         try:
             row = json.loads(line)
             problem, responses = row["problem"], row["responses"]
-        except (ValueError, KeyError, TypeError) as exc:
+        except (ValueError, KeyError, TypeError):
             raise TranscriptError(f"{path}:{number}: not a transcript line (needs 'problem' and 'responses')") from None
         if not isinstance(responses, list) or not all(isinstance(r, str) for r in responses):
             raise TranscriptError(f"{path}:{number}: 'responses' must be a list of strings")

@@ -15,7 +15,6 @@ from qplan.core.records import SearchStats
 from qplan.planners.base import Outcome, Planner, PlanningTask
 from qplan.planners.fd import run_fd
 
-
 FD_TIME_LIMIT_S = 300.0
 
 

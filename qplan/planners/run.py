@@ -10,7 +10,14 @@ from dataclasses import dataclass, field
 
 import qplan
 from qplan.core.digest import problem_digest
-from qplan.core.errors import BudgetExhausted, DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
+from qplan.core.errors import (
+    BudgetExhausted,
+    DeadlineExceeded,
+    LLMAuthError,
+    LLMError,
+    QplanError,
+    UsageError,
+)
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
