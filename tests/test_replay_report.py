@@ -118,7 +118,7 @@ def test_report_numbers_on_a_hand_checked_file(tmp_path):
 def test_report_formats(tmp_path):
     folder = write_run(tmp_path, HAND)
     md = runner.invoke(app, ["report", str(folder), "--format", "markdown"]).stdout
-    assert "| blocksworld | boomerang | fake/m | 4 | 0.750 | 8.75 | 6.50 | 0.500 | 2.50 | 250 | 25 | 0.1000 |" in md
+    assert "| blocksworld | boomerang | fake/m | 20 | 4 | 0.750 | 8.75 | 6.50 | 0.500 | 2.50 | 250 | 25 | 0.1000 |" in md
     rows = list(csv.DictReader(io.StringIO(runner.invoke(app, ["report", str(folder), "--format", "csv"]).stdout)))
     assert rows[0]["planner"] == "boomerang" and float(rows[0]["success"]) == 0.75
     data = json.loads(runner.invoke(app, ["report", str(folder), "--format", "json", "--reference", "paper"]).stdout)
