@@ -8,7 +8,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import qplan
-from qplan.core.errors import QplanError, UsageError
+from qplan.core.digest import problem_digest
+from qplan.core.errors import DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
 from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
@@ -33,6 +34,13 @@ class RunOptions:
     # The order of offered actions: "sorted", "recorded" (from the replay/ model's transcripts),
     # "recorded:<transcripts.jsonl>", or a qplan.core.order.ActionOrder.
     action_order: object = "sorted"
+    timeout_s: float | None = None  # per model call (default: the LLM layer's)
+    deadline_s: float | None = None  # wall-clock limit of the whole run
+
+
+# failure_mode of runs that ended because something outside the planner failed (the model's
+# server, the network, the clock); a resumed bench runs them again.
+INFRASTRUCTURE = ("infrastructure", "auth", "deadline")
 
 
 def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
@@ -50,6 +58,8 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
         "planner_options": dict(options.planner_options),
         "action_order": options.action_order if isinstance(options.action_order, str)
         else getattr(options.action_order, "name", "custom"),
+        "timeout_s": options.timeout_s,
+        "deadline_s": options.deadline_s,
     }
 
 
@@ -59,7 +69,20 @@ def options_from_config(config: dict[str, object], cache: str = "only") -> RunOp
                       max_steps=int(config.get("max_steps", DEFAULT_MAX_STEPS)),
                       model=config.get("model"), cache=cache, api_base=config.get("api_base"),
                       planner_options=dict(config.get("planner_options") or {}),
-                      action_order=str(config.get("action_order") or "sorted"))
+                      action_order=str(config.get("action_order") or "sorted"),
+                      timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
+
+
+def _digest_or_none(problem: LoadedProblem) -> str | None:
+    try:
+        return problem_digest(problem.problem_path, problem.domain_path)
+    except (OSError, TypeError):  # a problem built in memory has no file to digest
+        return None
+
+
+def _check_deadline(deadline: float) -> None:
+    if time.monotonic() > deadline:
+        raise DeadlineExceeded("the run passed its --deadline")
 
 
 def check_action_order(order: str, model: str | None) -> str:
@@ -109,20 +132,31 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     oracle = BudgetedOracle(problem.world, budget=options.budget, policy=options.accounting, trace=trace)
     if listener:
         oracle.subscribe(listener)
+    deadline = None if options.deadline_s is None else time.monotonic() + options.deadline_s
+    if deadline is not None:
+        oracle.subscribe(lambda _event: _check_deadline(deadline))
     llm = None
     if planner.needs_model:
         from qplan.llm.client import LLMClient, LLMSettings
 
-        llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
-                        run_id=run_id)
+        settings = LLMSettings(cache=options.cache, api_base=options.api_base, deadline=deadline)
+        if options.timeout_s is not None:
+            settings.timeout_s = options.timeout_s
+        llm = LLMClient(settings, store=options.llm_store, run_id=run_id)
     task = PlanningTask(problem=problem.info(), oracle=oracle, seed=options.seed, max_steps=options.max_steps,
-                        model=model, llm=llm, action_order=action_order)
+                        model=model, llm=llm, action_order=action_order, deadline=deadline)
 
     started = time.perf_counter()
     try:
         outcome = planner.solve(task)
     except UsageError:
         raise
+    except DeadlineExceeded as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="deadline")
+    except LLMAuthError as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="auth")
+    except LLMError as exc:
+        outcome = Outcome(status="error", error=str(exc), failure_mode="infrastructure")
     except QplanError as exc:
         outcome = Outcome(status="error", error=str(exc), failure_mode="error")
     wall = time.perf_counter() - started
@@ -170,6 +204,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
+        problem_sha256=_digest_or_none(problem),
+        max_steps=options.max_steps,
+        planner_options=dict(options.planner_options),
     )
     # The trace keeps the outcome too, so a replay can compare against it.
     trace.config["plan"] = list(result.plan)

@@ -28,6 +28,12 @@ ActionOrder = Annotated[
     str, typer.Option("--action-order", help="Order of the actions a planner takes without asking the model: "
                       "sorted (default), or recorded (from the replay/ model's transcripts, to reproduce them)."),
 ]
+Timeout = Annotated[
+    float | None, typer.Option("--timeout", min=0.001, help="Seconds one model call may take (default 120); a slow call is retried."),
+]
+Deadline = Annotated[
+    float | None, typer.Option("--deadline", min=0.001, help="Seconds one run may take in all; past it the run ends as an error."),
+]
 PlannerOption = Annotated[
     list[str] | None,
     typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, profile=paper); "

@@ -61,7 +61,7 @@ def replay(
         typer.echo(f"qplan: {message}" if message else f"wrote {written.path}", err=True)
         return
     if rerun:
-        check = rerun_trace(trace)
+        check = rerun_trace(trace, trace_file)
         if json_out:
             print(json.dumps({"reproduced": check.reproduced, "differences": check.differences,
                               "result": check.result.model_dump()}))

@@ -24,18 +24,40 @@ def _words(messages: list[dict]) -> int:
     return sum(len(str(m.get("content", "")).split()) for m in messages)
 
 
+def guarded(provider: str, produce):
+    """Run a provider's handler; a bug or a malformed reply in it is final, not a transient error.
+
+    litellm wraps whatever a custom handler raises in a retryable error with the traceback in
+    its text; an LLMError raised here is recognised as qplan's own and ends the call at once.
+    """
+    from qplan.core.errors import LLMError, QplanError
+
+    try:
+        text, prompt_tokens, completion_tokens = produce()
+    except QplanError:
+        raise
+    except Exception as exc:
+        if type(exc).__module__.split(".")[0] in ("litellm", "openai", "httpx"):
+            raise  # an API error (a scripted model raising one, say): retried or not by its kind
+        detail = " ".join(str(exc).split())[:160]
+        raise LLMError(f"the {provider} model failed: {type(exc).__name__}: {detail}") from None
+    if not isinstance(text, str):
+        raise LLMError(f"the {provider} model returned {type(text).__name__}, not text")
+    return text, prompt_tokens, completion_tokens
+
+
 def _fake(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
     from qplan.llm.fake import scripted
 
     text = scripted(model).answer(messages, params, metadata)
-    return text, _words(messages), len(text.split())
+    return text, _words(messages), len(str(text).split())
 
 
 def _recorded(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
     from qplan.llm.recorded import answer
 
     text = answer(model, metadata)
-    return text, _words(messages), len(text.split())
+    return text, _words(messages), len(str(text).split())
 
 
 def _local(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
@@ -58,20 +80,22 @@ def register(litellm) -> None:
         """One litellm handler per qplan provider; litellm calls ``completion`` with its whole
         argument list, of which qplan needs the model, messages, parameters and metadata."""
 
-        def __init__(self, answer):
+        def __init__(self, provider: str, answer):
             super().__init__()
+            self.provider = provider
             self.answer = answer
 
         def completion(self, model, messages, api_base, custom_prompt_dict, model_response, print_verbose,
                        encoding, api_key, logging_obj, optional_params, acompletion=None, litellm_params=None,
                        logger_fn=None, headers=None, timeout=None, client=None):
             metadata = dict((litellm_params or {}).get("metadata") or {})
-            text, prompt_tokens, completion_tokens = self.answer(model, messages, dict(optional_params), metadata)
+            text, prompt_tokens, completion_tokens = guarded(
+                self.provider, lambda: self.answer(model, messages, dict(optional_params), metadata))
             return _response(litellm, model, text, prompt_tokens, completion_tokens)
 
     litellm.custom_provider_map = [
         *[p for p in litellm.custom_provider_map if p.get("provider") not in ANSWERERS],
-        *[{"provider": name, "custom_handler": Handler(answer)} for name, answer in ANSWERERS.items()],
+        *[{"provider": name, "custom_handler": Handler(name, answer)} for name, answer in ANSWERERS.items()],
     ]
     litellm.utils.custom_llm_setup()
     _registered = True

@@ -52,6 +52,7 @@ class PlanningTask:
     # The order in which a state's actions are offered when several are taken without asking
     # the model (ToI's skip rule); sorted unless the run is given another source.
     action_order: ActionOrder = field(default_factory=ActionOrder)
+    deadline: float | None = None  # time.monotonic() by which the run must end (--deadline)
 
     @property
     def view(self) -> WorldView:
@@ -91,8 +92,8 @@ def parse_options(cls: type[PlannerOptions], values: Mapping[str, object] | None
     known = cls.model_fields
     unknown = sorted(k for k in values if k not in known)
     if unknown:
-        valid = ", ".join(sorted(known)) or "none"
-        raise UsageError(f"unknown option {unknown[0]!r} for planner {planner}; its options are: {valid}")
+        valid = f"valid: {', '.join(sorted(known))}" if known else "it takes no options"
+        raise UsageError(f"unknown option {unknown[0]!r} for planner {planner}; {valid}")
     try:
         return cls.model_validate(values)
     except ValidationError as exc:
