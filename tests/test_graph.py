@@ -11,9 +11,9 @@ import pytest
 from typer.testing import CliRunner
 
 from qplan.bench.graph import draw_trace, explored_graph, limit, to_dot
+from qplan.bench.run import RunOptions, run_planner
 from qplan.cli.main import app
 from qplan.domains.load import load_problem
-from qplan.bench.run import RunOptions, run_planner
 from tests.conftest import DOMAINS
 from tests.planner_helpers import PLAN, queries, run, valid_in
 

@@ -532,8 +532,8 @@ def test_an_empty_goal_is_solved_with_no_query(tmp_path, planner):
 
 @pytest.mark.slow
 def test_fast_downward_is_stopped_by_the_budget(tmp_path):
-    from qplan.domains.load import load_problem
     from qplan.bench.run import RunOptions, run_planner
+    from qplan.domains.load import load_problem
 
     problem = slow_problem(tmp_path, blocks=12)
     result, _ = run_planner(load_problem(problem), "classical:astar-blind", RunOptions(budget=50))

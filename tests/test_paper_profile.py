@@ -3,11 +3,11 @@ call by call by the scripted model through the real client and oracle."""
 
 import pytest
 
+from qplan.bench.run import RunOptions, run_planner
 from qplan.core.errors import UsageError
 from qplan.core.order import ActionOrder, RecordedOrder
 from qplan.domains.load import load_problem
 from qplan.llm.fake import scripted
-from qplan.bench.run import RunOptions, run_planner
 from qplan.planners import registry
 from tests.conftest import DOMAINS
 from tests.planner_helpers import PLAN, PROBLEM, calls, counts_agree, queries, run

@@ -6,11 +6,11 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+from qplan.bench.paper_runs import read_transcripts, recorded_order, replay_transcripts
+from qplan.bench.run import RunOptions, run_planner
 from qplan.cli.main import app
 from qplan.core.records import LLMCallEvent
 from qplan.domains.load import load_problem
-from qplan.bench.paper_runs import read_transcripts, recorded_order, replay_transcripts
-from qplan.bench.run import RunOptions, run_planner
 from tests.conftest import SHARED, need_shared
 
 RUNS = SHARED / "paper_runs"

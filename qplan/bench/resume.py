@@ -12,9 +12,9 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from qplan.bench.keys import latest_per_run, result_key
+from qplan.bench.run import INFRASTRUCTURE
 from qplan.core.errors import UsageError
 from qplan.core.records import RunResult
-from qplan.bench.run import INFRASTRUCTURE
 
 
 def is_infrastructure_error(result: RunResult) -> bool:

@@ -45,9 +45,6 @@ def solve(
     from qplan.domains.load import load_problem
     from qplan.llm.client import CACHE_MODES
     from qplan.planners import registry
-    from qplan.bench.run import RunOptions, run_planner
-    from qplan.cli.writable import check_writable
-    from qplan.llm.client import CACHE_MODES
 
     opt.choice(accounting, POLICIES, "accounting policy")
     opt.choice(cache, CACHE_MODES, "cache mode")

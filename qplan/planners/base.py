@@ -86,14 +86,17 @@ class Progress:
     format_retries: int = 0
 
 
+def unknown_option(planner: str, key: str, known) -> UsageError:
+    valid = f"valid: {', '.join(sorted(known))}" if known else "it takes no options"
+    return UsageError(f"unknown option {key!r} for planner {planner}; {valid}")
+
+
 def parse_options(cls: type[PlannerOptions], values: Mapping[str, object] | None, planner: str) -> PlannerOptions:
     """Validate ``-o key=value`` options (strings from the command line are converted)."""
     values = dict(values or {})
-    known = cls.model_fields
-    unknown = sorted(k for k in values if k not in known)
+    unknown = sorted(k for k in values if k not in cls.model_fields)
     if unknown:
-        valid = f"valid: {', '.join(sorted(known))}" if known else "it takes no options"
-        raise UsageError(f"unknown option {unknown[0]!r} for planner {planner}; {valid}")
+        raise unknown_option(planner, unknown[0], cls.model_fields)
     try:
         return cls.model_validate(values)
     except ValidationError as exc:

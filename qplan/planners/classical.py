@@ -18,7 +18,6 @@ from qplan.core.fastdownward import run_fd
 from qplan.core.records import SearchStats
 from qplan.planners.base import Outcome, Planner, PlannerOptions, PlanningTask
 
-
 FD_TIME_LIMIT_S = 300.0
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Hashable
-
 from typing import Literal
 
 from pydantic import Field

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pydantic.fields import FieldInfo
 
 from qplan.core.errors import UnknownPlannerError
-from qplan.planners.base import Planner
+from qplan.planners.base import Planner, unknown_option
 
 
 @dataclass(frozen=True)
@@ -38,8 +38,14 @@ class PlannerSpec:
         return self.planner_class().needs_model
 
     def create(self, options: Mapping[str, object] | None = None) -> Planner:
-        """The planner with the name's preset and a run's ``options`` (unknown keys are refused)."""
-        return self.planner_class()(self.name, {**self.preset, **(options or {})})
+        """The planner with the name's preset and a run's ``options`` (unknown keys, and keys the
+        name fixes, are refused)."""
+        options = dict(options or {})
+        own = self.option_fields()
+        unknown = sorted(k for k in options if k not in own and k != "profile")
+        if unknown:
+            raise unknown_option(self.name, unknown[0], own)
+        return self.planner_class()(self.name, {**self.preset, **options})
 
     def paper_options(self) -> dict[str, tuple[object, object, str]]:
         """What ``profile=paper`` changes: option -> (default, paper value, help); empty without a profile."""
