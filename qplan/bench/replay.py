@@ -63,7 +63,7 @@ def rerun(trace: Trace) -> RerunCheck:
     config = trace.config
     if not config.get("problem_path"):
         raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
-    problem = load_problem(config["problem_path"], config.get("domain_path"))
+    problem = load_problem(config["problem_path"], config.get("domain_path"), str(config.get("world") or "auto"))
     result, again = run_planner(problem, str(config["planner"]), options_from_config(config, cache="only"))
     differences = []
     old, new = query_signature(trace), query_signature(again)

@@ -64,6 +64,7 @@ class BenchConfig:
     planner_options: dict[str, object] = field(default_factory=dict)
     max_cost: float | None = None
     domain: str | None = None
+    world: str = "auto"
     command: list[str] = field(default_factory=list)
 
 
@@ -118,7 +119,8 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
     runs = []
     for path in problem_files(config.problems):
-        loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None)
+        loaded = load_problem(path, Path(config.domain) if config.domain and path.suffix == ".pddl" else None,
+                              config.world)
         domain = loaded.domain_path  # malformed input is reported now, with its file name
         for spec in specs:
             if spec.pddl_only and loaded.kind != "pddl":
@@ -135,7 +137,7 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     from qplan.domains.load import load_problem
     from qplan.planners.run import RunOptions, run_planner
 
-    problem = load_problem(spec.problem_path, spec.domain_path)
+    problem = load_problem(spec.problem_path, spec.domain_path, config.get("world", "auto"))
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
                          api_base=config["api_base"], planner_options=config["planner_options"])
@@ -146,7 +148,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
         result = RunResult(problem=problem.key, problem_path=spec.problem_path, domain=problem.domain_name,
                            planner=spec.planner, model=spec.model, success=False, status="error",
                            budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
-                           error=str(exc), failure_mode="error", qplan_version=qplan.__version__)
+                           error=str(exc), failure_mode="error", qplan_version=qplan.__version__,
+                           world_model=problem.backend)
         return result.model_dump_json()
     path = Path(trace_dir) / spec.trace_name()
     write_json_atomic(path, trace.model_dump_json() + "\n")
@@ -177,7 +180,7 @@ class Bench:
     def shared_config(self) -> dict:
         c = self.config
         return {"budget": c.budget, "accounting": c.accounting, "max_steps": c.max_steps, "cache": c.cache,
-                "api_base": c.api_base, "planner_options": dict(c.planner_options)}
+                "api_base": c.api_base, "planner_options": dict(c.planner_options), "world": c.world}
 
     def check_manifest(self) -> dict | None:
         """Refuse to mix runs of different settings in one RUN_DIR."""
@@ -190,7 +193,9 @@ class Bench:
             old = json.loads(path.read_text())
         except ValueError:
             raise UsageError(f"{path} is damaged; move it away or use another --out") from None
-        for name in ("budget", "accounting", "max_steps", "planner_options"):
+        for name in ("budget", "accounting", "max_steps", "planner_options", "world"):
+            if name == "world" and "world" not in old:
+                continue  # made before the choice existed: pddlgym or auto, the same worlds
             if old.get(name) != self.shared_config()[name]:
                 raise UsageError(f"{self.out} holds a bench with {name}={old.get(name)!r}, not "
                                  f"{self.shared_config()[name]!r}; use another --out")

@@ -42,6 +42,7 @@ def bench(
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
+    world: opt.World = "auto",
 ) -> None:
     """Run every planner on every problem with every seed; rerun the same command to resume."""
     from qplan.bench.runner import Bench, BenchConfig, plan_runs
@@ -50,11 +51,14 @@ def bench(
 
     opt.choice(accounting, POLICIES, "accounting policy")
     opt.choice(cache, CACHE_MODES, "cache mode")
+    from qplan.domains.backends import WORLDS
+
+    opt.choice(world, WORLDS, "world model")
     config = BenchConfig(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
         model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
         cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
-        max_cost=max_cost, domain=str(domain) if domain else None, command=["qplan", *sys.argv[1:]])
+        max_cost=max_cost, domain=str(domain) if domain else None, world=world, command=["qplan", *sys.argv[1:]])
     if dry_run:
         _dry_run(config, plan_runs(config))
         return

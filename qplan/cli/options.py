@@ -24,6 +24,11 @@ Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and wri
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
 Temperature = Annotated[float | None, typer.Option("--temperature", "-t", help="Sampling temperature for LLM planners (default 0.7).")]
 Render = Annotated[str | None, typer.Option("--render", help="State text: 'text' (deterministic, default) or 'llm' (the model writes it).")]
+World = Annotated[
+    str,
+    typer.Option("--world", help="PDDL world model: auto (pddlgym where it reads the domain, else Fast "
+                 "Downward's translator), pddlgym, or sas (the translator's grounding)."),
+]
 PlannerOption = Annotated[
     list[str] | None,
     typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, parse=paper)."),

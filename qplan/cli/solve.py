@@ -30,6 +30,7 @@ def solve(
     option: opt.PlannerOption = None,
     trace: Annotated[Path | None, typer.Option("--trace", help="Write the full trace as JSON to this file.")] = None,
     json_out: opt.Json = False,
+    world: opt.World = "auto",
 ) -> None:
     """Solve one problem and report success, WMQ and the plan."""
     from rich.console import Console
@@ -44,7 +45,10 @@ def solve(
     spec = registry.spec(planner)  # an unknown name fails before any file is read
     if spec.needs_model and not model:
         raise UsageError(f"planner {spec.name} needs a model: pass --model (local/gemma3-270m works offline)")
-    loaded = load_problem(problem, domain)
+    from qplan.domains.backends import WORLDS
+
+    opt.choice(world, WORLDS, "world model")
+    loaded = load_problem(problem, domain, world)
     console = Console()
     live = None
     if not json_out and console.is_terminal:

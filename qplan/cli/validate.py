@@ -19,15 +19,19 @@ def validate(
     plan: Annotated[Path, typer.Argument(help="Plan file: one action per line, (stack a b) or stack(a,b).")],
     val: Annotated[bool, typer.Option("--val", help="Also run KCL's VAL Validate and compare.")] = False,
     json_out: opt.Json = False,
+    world: opt.World = "auto",
 ) -> None:
     """Say whether a plan is valid, or the first step that fails and why, or which goals stay unmet."""
+    from qplan.domains.backends import WORLDS
     from qplan.domains.load import load_problem
     from qplan.domains.validate import read_plan_file, run_val, validate_plan
 
     plan_text = read_plan_file(plan)
-    loaded = load_problem(problem, domain)
+    opt.choice(world, WORLDS, "world model")
+    loaded = load_problem(problem, domain, world)
     verdict = validate_plan(loaded.world, plan_text.actions)
     payload = verdict.model_dump()
+    payload["world_model"] = loaded.backend
     if verdict.failed_step is not None:
         payload["failed_line"] = plan_text.lines[verdict.failed_step - 1]
     val_verdict = run_val(domain, problem, plan_text.actions) if val else None

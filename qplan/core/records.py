@@ -139,6 +139,7 @@ class RunResult(Record):
     wmq: int = 0
     budget: int | None = 20
     plan_length: int = 0
+    plan_cost: int | None = None  # total action cost (= length in unit-cost domains); WMQ stays a count
     optimal_length: int | None = None
     llm_calls: int = 0
     prompt_tokens: int = 0
@@ -155,6 +156,7 @@ class RunResult(Record):
     invalid_queries: int = 0
     repeated_queries: int = 0
     qplan_version: str = ""
+    world_model: str | None = None  # pddlgym, sas (Fast Downward's grounding) or cooking
 
     @property
     def optimal(self) -> bool:

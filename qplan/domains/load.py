@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from qplan.core.errors import InputFileError, PDDLError
-from qplan.domains.pddl.world import PDDLWorld
+from qplan.domains.backends import open_pddl_world
 
 META_FILE = "meta.json"
 
@@ -23,6 +23,7 @@ class LoadedProblem:
     domain_path: Path | None
     optimal_length: int | None
     kind: str = "pddl"
+    backend: str = "pddlgym"  # which world model: pddlgym, sas (Fast Downward's grounding) or cooking
 
 
 def find_domain(problem: Path) -> Path:
@@ -61,7 +62,7 @@ def _read_json(path: Path) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def load_problem(problem: str | Path, domain: str | Path | None = None) -> LoadedProblem:
+def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto") -> LoadedProblem:
     problem_path = Path(problem)
     if not problem_path.exists() and problem_path.with_suffix(".json").is_file():
         problem_path = problem_path.with_suffix(".json")  # domains/cooking/base_cook
@@ -72,14 +73,15 @@ def load_problem(problem: str | Path, domain: str | Path | None = None) -> Loade
     if not problem_path.is_file():
         raise InputFileError(f"problem file not found: {problem_path}")
     domain_path = Path(domain) if domain else find_domain(problem_path)
-    world = PDDLWorld.from_files(domain_path, problem_path)
+    world_model = open_pddl_world(domain_path, problem_path, world)
     return LoadedProblem(
-        world=world,
+        world=world_model,
         key=problem_key(problem_path),
-        domain_name=world.domain.name,
+        domain_name=world_model.name,
         problem_path=problem_path,
         domain_path=domain_path,
         optimal_length=known_optimal_length(problem_path),
+        backend=world_model.backend,
     )
 
 
@@ -92,7 +94,7 @@ def _load_cooking(path: Path) -> LoadedProblem:
     optimal = data.get("optimal_length")
     return LoadedProblem(world=world, key=problem_key(path), domain_name="cooking", problem_path=path,
                          domain_path=None, optimal_length=int(optimal) if optimal is not None else None,
-                         kind="cooking")
+                         kind="cooking", backend="cooking")
 
 
 def problem_files(paths: list[str | Path]) -> list[Path]:

@@ -11,6 +11,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from qplan.domains.actions import atom_text
+from qplan.domains.generic_render import render_goal, render_state
 from qplan.domains.pddl.task import Atom, Domain, Problem
 
 LOGISTICS_KINDS = ("truck", "airplane", "package", "airport", "location", "city")
@@ -135,6 +136,7 @@ class Renderer:
     def __init__(self, domain: Domain, problem: Problem):
         self.style = renderer_for(domain)
         self.problem = problem
+        self._objects = {**domain.constants, **problem.objects}
         self._fn: Callable[[Iterable[Atom], Problem, bool], list[str]]
         if self.style == "blocksworld":
             self._fn = _blocksworld
@@ -147,9 +149,13 @@ class Renderer:
             self._fn = _generic
 
     def state(self, state: frozenset[Atom]) -> str:
+        if self.style == "generic":
+            return render_state(state, self._objects)
         return _sentences(self._fn(sorted(state), self.problem, False))
 
     def goal(self) -> str:
+        if self.style == "generic":
+            return render_goal(self.problem.goal, self._objects)
         return _sentences(self._fn(sorted(self.problem.goal), self.problem, True))
 
 

@@ -43,6 +43,7 @@ def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dic
         "model": options.model,
         "api_base": options.api_base,
         "planner_options": dict(options.planner_options),
+        "world": problem.backend,
     }
 
 
@@ -126,6 +127,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         wmq=wmq,
         budget=options.budget,
         plan_length=len(outcome.plan),
+        plan_cost=_plan_cost(problem.world, outcome.plan),
         optimal_length=problem.optimal_length,
         llm_calls=len(calls),
         prompt_tokens=sum(e.prompt_tokens for e in calls),
@@ -142,8 +144,20 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
+        world_model=problem.backend,
     )
     # The trace keeps the outcome too, so a replay can compare against it.
     trace.config["plan"] = list(result.plan)
     trace.config["status"] = result.status
     return result, trace
+
+
+def _plan_cost(world, plan: list[str]) -> int:
+    """Total action cost where the world knows costs (the SAS+ world), else the length."""
+    cost = getattr(world, "plan_cost", None)
+    if cost is None:
+        return len(plan)
+    try:
+        return int(cost(plan))
+    except QplanError:
+        return len(plan)

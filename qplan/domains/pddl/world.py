@@ -55,6 +55,8 @@ def import_pddlgym():
 class PDDLWorld:
     """A STRIPS(+typing) problem as a world model."""
 
+    backend = "pddlgym"
+
     def __init__(self, domain: Domain, problem: Problem):
         self.domain = domain
         self.problem = problem
@@ -159,6 +161,10 @@ class PDDLWorld:
     @cached_property
     def _objects(self) -> dict[str, str]:
         return {**self.domain.constants, **self.problem.objects}
+
+    def check_pddlgym(self) -> None:
+        """Raise PDDLError now, not at the first transition, when pddlgym cannot read the files."""
+        self._gym  # noqa: B018 (reading it parses the files)
 
     def successor_without_pddlgym(self, state: PDDLState, action: str) -> PDDLState:
         """Our own STRIPS transition (used to cross-check pddlgym in tests)."""

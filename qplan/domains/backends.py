@@ -1,0 +1,43 @@
+"""Choosing the PDDL world model: pddlgym (what the paper's code used) or the SAS+ grounding.
+
+``auto`` keeps pddlgym wherever it reads the domain, so recorded runs replay with the
+action strings and transitions they were made with, and falls back to Fast Downward's
+translator for everything else (ADL, equality, action costs, ``either`` types, ...).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from qplan.core.errors import PDDLError, UsageError
+
+WORLDS: tuple[str, ...] = ("auto", "pddlgym", "sas")
+
+
+def open_pddl_world(domain: str | Path, problem: str | Path, world: str = "auto"):
+    """The world model of a PDDL problem with the chosen backend; its ``backend`` says which."""
+    if world not in WORLDS:
+        raise UsageError(f"unknown world model {world!r}; choose from {', '.join(WORLDS)}")
+    if world == "sas":
+        from qplan.domains.sas.world import SASWorld
+
+        return SASWorld.from_files(domain, problem)
+    from qplan.domains.pddl.world import PDDLWorld
+
+    if world == "pddlgym":
+        gym_world = PDDLWorld.from_files(domain, problem)
+        gym_world.check_pddlgym()
+        return gym_world
+    try:
+        gym_world = PDDLWorld.from_files(domain, problem)
+        gym_world.check_pddlgym()
+        return gym_world
+    except PDDLError as gym_error:
+        from qplan.domains.sas.world import SASWorld
+
+        try:
+            return SASWorld.from_files(domain, problem)
+        except PDDLError as sas_error:
+            # A file neither reads is reported in the translator's words unless only pddlgym's
+            # reader says something (the translator may die without a message).
+            raise (sas_error if str(sas_error) else gym_error) from None

@@ -1,0 +1,1 @@
+"""PDDL world model grounded by Fast Downward's translator (SAS+)."""
