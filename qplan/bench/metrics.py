@@ -24,6 +24,9 @@ class Row:
     mean_completion_tokens: float
     cost_usd: float | None
     budget: int | None
+    # Over successful runs: plan length and total action cost (equal in unit-cost domains).
+    mean_plan_length: float | None = None
+    mean_plan_cost: float | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -56,7 +59,13 @@ def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
         mean_completion_tokens=sum(r.completion_tokens for r in runs) / n,
         cost_usd=None if any(c is None for c in costs) else sum(costs),
         budget=budgets.pop() if len(budgets) == 1 else None,
+        mean_plan_length=_mean([r.plan_length for r in runs if r.success]),
+        mean_plan_cost=_mean([r.plan_length if r.plan_cost is None else r.plan_cost for r in runs if r.success]),
     )
+
+
+def _mean(values: list[float]) -> float | None:
+    return sum(values) / len(values) if values else None
 
 
 def table(results: Iterable[RunResult]) -> list[Row]:

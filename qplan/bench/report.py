@@ -14,6 +14,7 @@ from qplan.bench.reference import PAPER, PAPER_LLM, domain_family
 
 COLUMNS = [("domain", "domain"), ("planner", "planner"), ("model", "model"), ("runs", "runs"),
            ("success", "success"), ("mean_wmq", "mean WMQ"), ("median_wmq", "median WMQ"),
+           ("mean_plan_length", "plan length"), ("mean_plan_cost", "plan cost"),
            ("optimality", "optimal"), ("mean_llm_calls", "LLM calls"), ("mean_prompt_tokens", "prompt tok"),
            ("mean_completion_tokens", "completion tok"), ("cost_usd", "cost USD")]
 
@@ -24,7 +25,7 @@ def cell(row: Row, name: str) -> str:
         return "-" if name != "cost_usd" else "unknown"
     if name in ("success", "optimality"):
         return f"{value:.3f}"
-    if name in ("mean_wmq", "median_wmq", "mean_llm_calls"):
+    if name in ("mean_wmq", "median_wmq", "mean_llm_calls", "mean_plan_length", "mean_plan_cost"):
         return f"{value:.2f}"
     if name in ("mean_prompt_tokens", "mean_completion_tokens"):
         return f"{value:.0f}"
@@ -47,7 +48,7 @@ def reference_rows(rows: list[Row]) -> list[list[str]]:
         success, wmq = PAPER[family][planner]
         calls, tokens = PAPER_LLM.get(planner, (None, None)) if family == "blocksworld" else (None, None)
         out.append([family, f"{planner} (paper)", "gpt-4-turbo" if planner != "classical" else "-", "-",
-                    f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-",
+                    f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-", "-", "-",
                     "-" if calls is None else f"{calls:.2f}", "-" if tokens is None else f"{tokens:.0f}", "-", "-"])
     return out
 

@@ -49,7 +49,9 @@ def summary_table(result: RunResult) -> Table:
         ("planner", result.planner + (f" with {result.model}" if result.model else "")),
         ("status", f"[{colour}]{result.status}[/{colour}]" + ("" if result.success else "  (not a success)")),
         ("wmq", f"{result.wmq} of budget {result.budget if result.budget is not None else '∞'} ({result.accounting})"),
-        ("plan", f"{result.plan_length} steps{optimal}"),
+        ("plan", f"{result.plan_length} steps{optimal}"
+                 + ("" if result.plan_cost in (None, result.plan_length) else f", total cost {result.plan_cost}")),
+        ("world", result.world_model or "-"),
     ]
     if result.search_stats:
         s = result.search_stats

@@ -70,7 +70,8 @@ def solve(
             console.print("\n".join(f"  {i}. {a}" for i, a in enumerate(result.plan, 1)), highlight=False)
     else:
         print(f"{result.status} success={str(result.success).lower()} wmq={result.wmq} "
-              f"budget={result.budget} plan_length={result.plan_length}")
+              f"budget={result.budget} plan_length={result.plan_length} plan_cost={result.plan_cost} "
+              f"world={result.world_model}")
         for action in result.plan:
             print(action)
     if not result.success:

@@ -28,6 +28,9 @@ HEURISTICS = {"lmcut": "lmcut()", "ff": "ff()", "cg": "cg()", "blind": "blind()"
 _SOLVED = {0, 1, 2, 3}
 _UNSOLVABLE = {10, 11}
 _INPUT_ERRORS = {30, 31, 33, 36}
+_UNSUPPORTED = 34  # the search or heuristic cannot handle the task (lmcut and conditional effects)
+# Handles conditional effects and axioms, so it stands in where the chosen heuristic cannot.
+FALLBACK_HEURISTIC = "ff"
 
 
 @dataclass
@@ -69,6 +72,9 @@ def run_fd(domain: str | Path, problem: str | Path, search: str = "astar", heuri
         except subprocess.TimeoutExpired as exc:
             raise PlannerFailure(f"Fast Downward ran past {timeout_s:.0f} s on {problem}") from exc
         out = proc.stdout
+        if proc.returncode == _UNSUPPORTED and heuristic != FALLBACK_HEURISTIC:
+            # The search config actually run is in the result (and so in the trace's note).
+            return run_fd(domain, problem, search, FALLBACK_HEURISTIC, timeout_s)
         if proc.returncode in _INPUT_ERRORS:
             last = (proc.stderr.strip() or out.strip()).splitlines()
             raise PlannerFailure(f"Fast Downward could not read {problem}: {last[-1] if last else 'input error'}")

@@ -15,7 +15,8 @@ from collections.abc import Callable, Collection
 RATINGS = ("sure", "maybe", "impossible")
 _RATING_WORDS = {"sure": "sure", "certain": "sure", "definitely": "sure", "maybe": "maybe", "likely": "maybe",
                  "possible": "maybe", "unsure": "maybe", "impossible": "impossible", "unlikely": "impossible"}
-_DECOR = re.compile(r"[*_`#>]+")
+# Markdown decoration; an underscore inside a word is part of a name (switch_on, turn_to).
+_DECOR = re.compile(r"[*`#>]+|(?<!\w)_+|_+(?!\w)")
 _LIST_MARK = re.compile(r"^\s*(?:[-*•+]|\(?\d+[.):]|step\s*\d+\s*[:.)-]?|action\s*\d+\s*[:.)-])\s*", re.I)
 _CALL = re.compile(r"(?<![\w\-])[A-Za-z][\w\-]*\([\w\-:,\s]*\)")
 _IPC = re.compile(r"\(\s*[A-Za-z][\w\-]*(?:\s+[\w\-:]+)*\s*\)")

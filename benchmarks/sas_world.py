@@ -1,0 +1,69 @@
+"""Transitions per second of the SAS+ world (Fast Downward's grounding) against the pddlgym world.
+
+Both worlds replay the same (state, action) pairs, taken from seeded random walks on the same
+shipped Blocksworld, Logistics and Gripper problems, in one run; the figure is the ratio of
+their rates. Translation time per problem (the translator run in a child process, plus
+reading its output) is reported beside it.
+
+    python benchmarks/sas_world.py
+"""
+
+from __future__ import annotations
+
+import random
+import statistics
+import time
+
+from common import ROOT
+
+from qplan.domains.pddl.world import PDDLWorld
+from qplan.domains.sas.world import SASWorld
+
+DOMAINS = ("blocksworld", "logistics", "gripper")
+PROBLEMS = [f"p{i:03d}.pddl" for i in (10, 40, 70, 100)]
+STEPS = 500
+
+
+def walk(gym: PDDLWorld, sas: SASWorld, seed: int) -> list[tuple[object, object, str]]:
+    rng = random.Random(seed)
+    g, s = gym.initial_state(), sas.initial_state()
+    pairs = []
+    for _ in range(STEPS):
+        action = rng.choice(gym.valid_actions(g))
+        pairs.append((g, s, action))
+        g, s = gym.successor_without_pddlgym(g, action), sas.step(s, action)
+    return pairs
+
+
+def rate(step, pairs) -> float:
+    started = time.perf_counter()
+    for state, action in pairs:
+        step(state, action)
+    return len(pairs) / (time.perf_counter() - started)
+
+
+def main() -> None:
+    print(f"{'domain':12} {'pddlgym tr/s':>13} {'sas tr/s':>10} {'ratio':>7} {'translate s/problem':>20}")
+    ratios = []
+    for domain in DOMAINS:
+        folder = ROOT / "domains" / domain
+        gym_pairs, sas_pairs, translate = [], [], []
+        for seed, name in enumerate(PROBLEMS):
+            gym = PDDLWorld.from_files(folder / "domain.pddl", folder / "problems" / name)
+            sas = SASWorld.from_files(folder / "domain.pddl", folder / "problems" / name)
+            translate.append(sas.translate_s)
+            pairs = walk(gym, sas, seed)
+            gym.step(*pairs[0][0::2])  # pddlgym parses its files on the first transition
+            gym_pairs.append((gym, [(g, a) for g, _, a in pairs]))
+            sas_pairs.append((sas, [(s, a) for _, s, a in pairs]))
+        gym_rate = statistics.mean(rate(w.step, p) for w, p in gym_pairs)
+        sas_rate = statistics.mean(rate(w.step, p) for w, p in sas_pairs)
+        ratios.append(sas_rate / gym_rate)
+        print(f"{domain:12} {gym_rate:13.0f} {sas_rate:10.0f} {sas_rate / gym_rate:6.1f}x "
+              f"{statistics.mean(translate):10.3f} (max {max(translate):.3f})")
+    print(f"SAS+ world / pddlgym world transitions per second: {statistics.mean(ratios):.1f}x on average "
+          f"({len(PROBLEMS)} problems x {STEPS} transitions per domain)")
+
+
+if __name__ == "__main__":
+    main()
