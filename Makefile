@@ -42,6 +42,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python cooking_sim.py
 	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
+	cd benchmarks && ../$(BIN)/python sas_world.py
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks

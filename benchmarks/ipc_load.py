@@ -31,11 +31,12 @@ CANDIDATES = [os.environ.get("DOWNWARD_BENCHMARKS", ""), str(ROOT.parent / "down
               "/tmp/downward-benchmarks", "/tmp/dwb"]
 
 
-def collection() -> Path:
+def collection() -> Path | None:
     for raw in ([sys.argv[1]] if len(sys.argv) > 1 else []) + CANDIDATES:
         if raw and (Path(raw) / "suites.py").is_file():
             return Path(raw)
-    sys.exit("skipped: no copy of aibasel/downward-benchmarks found (set DOWNWARD_BENCHMARKS)")
+    print("skipped: no copy of aibasel/downward-benchmarks found (set DOWNWARD_BENCHMARKS)")
+    return None
 
 
 def suites(root: Path) -> dict[str, list[str]]:
@@ -70,6 +71,8 @@ def try_load(domain: Path, problem: Path, world: str) -> str | None:
 
 def main() -> None:
     root = collection()
+    if root is None:
+        return
     for suite, names in suites(root).items():
         counts: Counter[str] = Counter()
         backends: Counter[str] = Counter()

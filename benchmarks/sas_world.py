@@ -35,11 +35,16 @@ def walk(gym: PDDLWorld, sas: SASWorld, seed: int) -> list[tuple[object, object,
     return pairs
 
 
-def rate(step, pairs) -> float:
-    started = time.perf_counter()
-    for state, action in pairs:
-        step(state, action)
-    return len(pairs) / (time.perf_counter() - started)
+def rate(runs) -> float:
+    """Transitions per second over every (world, pairs) run: total count over total time."""
+    count, elapsed = 0, 0.0
+    for world, pairs in runs:
+        started = time.perf_counter()
+        for state, action in pairs:
+            world.step(state, action)
+        elapsed += time.perf_counter() - started
+        count += len(pairs)
+    return count / elapsed
 
 
 def main() -> None:
@@ -56,8 +61,7 @@ def main() -> None:
             gym.step(*pairs[0][0::2])  # pddlgym parses its files on the first transition
             gym_pairs.append((gym, [(g, a) for g, _, a in pairs]))
             sas_pairs.append((sas, [(s, a) for _, s, a in pairs]))
-        gym_rate = statistics.mean(rate(w.step, p) for w, p in gym_pairs)
-        sas_rate = statistics.mean(rate(w.step, p) for w, p in sas_pairs)
+        gym_rate, sas_rate = rate(gym_pairs), rate(sas_pairs)
         ratios.append(sas_rate / gym_rate)
         print(f"{domain:12} {gym_rate:13.0f} {sas_rate:10.0f} {sas_rate / gym_rate:6.1f}x "
               f"{statistics.mean(translate):10.3f} (max {max(translate):.3f})")

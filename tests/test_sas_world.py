@@ -240,3 +240,27 @@ def test_a_problem_the_translator_proves_unsolvable_is_refused_clearly(tmp_path)
     problem.write_text("(define (problem p) (:domain d) (:init) (:goal (q)))")
     with pytest.raises(PDDLError, match="trivial task"):
         SASWorld.from_files(domain, problem)
+
+
+@pytest.mark.slow
+def test_sas_world_agrees_with_val_on_recorded_planbench_plans():
+    """A seeded sample of PlanBench's recorded LLM plans: the SAS+ world's verdict is VAL's."""
+    if not PLANBENCH.exists():
+        pytest.skip(f"{PLANBENCH} is absent: the PlanBench files live in ../shared beside the checkout")
+    from qplan.domains.validate import parse_plan, validate_plan
+    from tests.test_val_agreement import RECORDED_WRONG, SOURCES
+
+    rng = random.Random(12)
+    checked = {True: 0, False: 0}
+    for filename, folder in SOURCES:
+        rows = [json.loads(line) for line in (PLANBENCH / "val_verdicts" / filename).read_text().splitlines()]
+        rows = [r for r in rows if (filename, r["instance"], r["model"]) not in RECORDED_WRONG]
+        worlds: dict = {}
+        domain = PLANBENCH / folder.split("/")[0] / "domain.pddl"
+        for record in rng.sample(rows, 40):
+            path = PLANBENCH / folder / record["instance"]
+            world = worlds.get(path) or worlds.setdefault(path, SASWorld.from_files(domain, path))
+            verdict = validate_plan(world, parse_plan(record["plan"]).actions)
+            assert verdict.valid == record["val_valid"], (filename, record["instance"], record["model"])
+            checked[verdict.valid] += 1
+    assert checked[True] > 10 and checked[False] > 10
