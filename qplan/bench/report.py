@@ -14,9 +14,10 @@ from qplan.bench.reference import PAPER, PAPER_LLM, domain_family
 
 COLUMNS = [("domain", "domain"), ("planner", "planner"), ("model", "model"), ("runs", "runs"),
            ("success", "success"), ("mean_wmq", "mean WMQ"), ("median_wmq", "median WMQ"),
-           ("mean_plan_length", "plan length"), ("mean_plan_cost", "plan cost"),
            ("optimality", "optimal"), ("mean_llm_calls", "LLM calls"), ("mean_prompt_tokens", "prompt tok"),
-           ("mean_completion_tokens", "completion tok"), ("cost_usd", "cost USD")]
+           ("mean_completion_tokens", "completion tok"), ("cost_usd", "cost USD"),
+           # Over successful runs; the cost is the total action cost (the length without costs).
+           ("mean_plan_length", "plan length"), ("mean_plan_cost", "plan cost")]
 
 
 def cell(row: Row, name: str) -> str:
@@ -48,8 +49,9 @@ def reference_rows(rows: list[Row]) -> list[list[str]]:
         success, wmq = PAPER[family][planner]
         calls, tokens = PAPER_LLM.get(planner, (None, None)) if family == "blocksworld" else (None, None)
         out.append([family, f"{planner} (paper)", "gpt-4-turbo" if planner != "classical" else "-", "-",
-                    f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-", "-", "-",
-                    "-" if calls is None else f"{calls:.2f}", "-" if tokens is None else f"{tokens:.0f}", "-", "-"])
+                    f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-",
+                    "-" if calls is None else f"{calls:.2f}", "-" if tokens is None else f"{tokens:.0f}", "-", "-",
+                    "-", "-"])
     return out
 
 
