@@ -88,12 +88,12 @@ def check_problem_file(path: str, domain: str | None, source: Path | str) -> Non
             raise _bad(source, f"its domain file {domain} is not a PDDL domain; refusing to rerun")
 
 
-def load_checked(path: str, domain: str | None, source: Path | str):
+def load_checked(path: str, domain: str | None, source: Path | str, world: str = "auto"):
     """Load the trace's problem; a file that does not load is named, its contents never shown."""
     from qplan.domains.load import load_problem
 
     check_problem_file(path, domain, source)
     try:
-        return load_problem(path, domain)
+        return load_problem(path, domain, world)
     except QplanError:
         raise _bad(source, f"its problem file {path} does not load as a problem") from None

@@ -84,7 +84,8 @@ def rerun(trace: Trace, source: Path | str = "") -> RerunCheck:
     from qplan.bench.trace_checks import check_trace, load_checked
 
     check_trace(trace, source)
-    problem = load_checked(str(config["problem_path"]), config.get("domain_path"), source)
+    problem = load_checked(str(config["problem_path"]), config.get("domain_path"), source,
+                           str(config.get("world") or "auto"))
     result, again = run_planner(problem, str(config["planner"]), options_from_config(config, cache="only"))
     differences = []
     old, new = query_signature(trace), query_signature(again)

@@ -34,6 +34,11 @@ Timeout = Annotated[
 Deadline = Annotated[
     float | None, typer.Option("--deadline", min=0.001, help="Seconds one run may take in all; past it the run ends as an error."),
 ]
+World = Annotated[
+    str,
+    typer.Option("--world", help="PDDL world model: auto (pddlgym where it reads the domain, else Fast "
+                 "Downward's translator), pddlgym, or sas (the translator's grounding)."),
+]
 PlannerOption = Annotated[
     list[str] | None,
     typer.Option("--option", "-o", help="Planner option KEY=VALUE, repeatable (k=3, beam=2, threshold=sure, profile=paper); "

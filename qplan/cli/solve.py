@@ -34,6 +34,7 @@ def solve(
     json_out: opt.Json = False,
     timeout: opt.Timeout = None,
     deadline: opt.Deadline = None,
+    world: opt.World = "auto",
 ) -> None:
     """Solve one problem and report success, WMQ and the plan."""
     from rich.console import Console
@@ -55,7 +56,10 @@ def solve(
         raise UsageError(reason)
     if trace is not None:
         check_writable(trace, "--trace")  # before any model call is paid for
-    loaded = load_problem(problem, domain)
+    from qplan.domains.backends import WORLDS
+
+    opt.choice(world, WORLDS, "world model")
+    loaded = load_problem(problem, domain, world)
     console = Console()
     live = None
     if not json_out and console.is_terminal:
@@ -83,7 +87,8 @@ def solve(
             console.print("\n".join(f"  {i}. {a}" for i, a in enumerate(result.plan, 1)), highlight=False)
     else:
         print(f"{result.status} success={str(result.success).lower()} wmq={result.wmq} "
-              f"budget={result.budget} plan_length={result.plan_length}")
+              f"budget={result.budget} plan_length={result.plan_length} plan_cost={result.plan_cost} "
+              f"world={result.world_model}")
         for action in result.plan:
             print(action)
     if trace_error:

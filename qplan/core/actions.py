@@ -56,7 +56,8 @@ def atom_text(atom: tuple[str, ...]) -> str:
 
 # -- actions inside free text (a model's answer) -------------------------------------
 
-_DECOR = re.compile(r"[*_`#>]+")
+# Markdown decoration; an underscore inside a word is part of a name (switch_on, turn_to).
+_DECOR = re.compile(r"[*`#>]+|(?<!\w)_+|_+(?!\w)")
 _LIST_MARK = re.compile(r"^\s*(?:[-*•+]|\(?\d+[.):]|step\s*\d+\s*[:.)-]?|action\s*\d+\s*[:.)-])\s*", re.I)
 _CALL_IN_TEXT = re.compile(r"(?<![\w\-])[A-Za-z][\w\-]*\([\w\-:,\s]*\)")
 _IPC_IN_TEXT = re.compile(r"\(\s*[A-Za-z][\w\-]*(?:\s+[\w\-:]+)*\s*\)")

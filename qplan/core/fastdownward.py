@@ -33,6 +33,9 @@ _INPUT_ERRORS = {30, 31, 33, 36}
 _OUT_OF_TIME = {21, 23, 24}
 # Progress lines: "[g=3, 17 evaluated, 4 expanded, ...]" and "f = 5, 17 evaluated, ...".
 _EVALUATED = re.compile(r"\b(\d+) evaluated\b")
+_UNSUPPORTED = 34  # the search or heuristic cannot handle the task (lmcut and conditional effects)
+# Handles conditional effects and axioms, so it stands in where the chosen heuristic cannot.
+FALLBACK_HEURISTIC = "ff"
 
 
 @dataclass
@@ -96,6 +99,9 @@ def run_fd(domain: str | Path, problem: str | Path, search: str = "astar", heuri
                             search_time_s=None, search_config=config, budget_spent=True)
         if code is None or code in _OUT_OF_TIME:
             raise PlannerFailure(f"Fast Downward ran past its time limit of {limit} s on {problem}")
+        if code == _UNSUPPORTED and heuristic != FALLBACK_HEURISTIC:
+            # The search config actually run is in the result (and so in the trace's note).
+            return run_fd(domain, problem, search, FALLBACK_HEURISTIC, timeout_s, max_evaluated)
         if code in _INPUT_ERRORS:
             last = (err.strip() or out.strip()).splitlines()
             raise PlannerFailure(f"Fast Downward could not read {problem}: {last[-1] if last else 'input error'}")

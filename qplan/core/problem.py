@@ -18,6 +18,7 @@ class ProblemInfo:
     domain_path: Path | None
     optimal_length: int | None
     kind: str = "pddl"  # "pddl" or "cooking"
+    backend: str = "pddlgym"  # the world model: pddlgym, sas (Fast Downward's grounding) or cooking
 
 
 @dataclass(frozen=True)

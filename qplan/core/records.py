@@ -140,6 +140,7 @@ class RunResult(Record):
     wmq: int = 0
     budget: int | None = DEFAULT_BUDGET
     plan_length: int = 0
+    plan_cost: int | None = None  # total action cost (= length in unit-cost domains); WMQ stays a count
     optimal_length: int | None = None
     llm_calls: int = 0
     prompt_tokens: int = 0
@@ -161,6 +162,7 @@ class RunResult(Record):
     problem_sha256: str | None = None
     max_steps: int | None = None
     planner_options: dict[str, object] | None = None
+    world_model: str | None = None  # pddlgym, sas (Fast Downward's grounding) or cooking
 
     @property
     def optimal(self) -> bool:
