@@ -22,7 +22,7 @@ runner = CliRunner()
 def comparable(path):
     rows = []
     for r in iter_results(path):
-        d = r.model_dump(exclude={"wall_s"})
+        d = r.model_dump(exclude={"wall_s", "run_id"})  # run ids are unique per run
         d["search_stats"] = (d["search_stats"] or {}) and {k: v for k, v in d["search_stats"].items()
                                                             if k != "search_time_s"}
         rows.append(json.dumps(d, sort_keys=True))
@@ -52,7 +52,8 @@ def test_rerun_skips_finished_runs(tmp_path):
     args = ["bench", str(folder), "--planner", "classical", "--out", str(out)]
     assert runner.invoke(app, args).exit_code == 0
     again = runner.invoke(app, args)
-    assert again.exit_code == 0 and "0 runs finished (3 already done)" in again.stdout
+    assert again.exit_code == 0 and "nothing left to run: all 3 runs are already in" in again.stdout
+    assert "mean WMQ" not in again.stdout
     assert len(list(iter_results(out / "results.jsonl"))) == 3
     assert len(json.loads((out / "run.json").read_text())["sessions"]) == 2
 

@@ -15,11 +15,56 @@ def load_trace(path: str | Path) -> Trace:
     p = Path(path)
     if not p.is_file():
         raise InputFileError(f"trace file not found: {p}")
+    text = p.read_text()
     try:
-        return Trace.model_validate_json(p.read_text())
+        return Trace.model_validate_json(text)
     except (ValidationError, ValueError) as exc:
+        hint = _not_a_trace(text)
+        if hint:
+            raise InputFileError(f"{p} is {hint}, not a trace; traces are the files in RUN_DIR/traces/") from None
         first = str(exc).splitlines()
         raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
+
+
+def _not_a_trace(text: str) -> str | None:
+    """What a JSON file handed to replay is, when it is a bench's other output."""
+    import json
+
+    try:
+        data = json.loads(text)
+    except ValueError:
+        first = text.lstrip().splitlines()[0] if text.strip() else ""
+        try:
+            row = json.loads(first)
+        except ValueError:
+            return None
+        return "a results file (one run result per line)" if isinstance(row, dict) and "wmq" in row else None
+    if isinstance(data, dict) and "sessions" in data and "runs" in data:
+        return "a bench manifest (run.json)"
+    if isinstance(data, dict) and "wmq" in data and "events" not in data:
+        return "a run result"
+    return None
+
+
+def cache_for(trace: Trace, cache: str | Path | None = None, home: str | Path | None = None) -> Path:
+    """The LLM cache a rerun reads: --cache FILE, else --home DIR's, else the one the run
+    recorded, else the current QPLAN_HOME's."""
+    from qplan.llm.paths import store_path
+
+    if cache is not None:
+        path = Path(cache)
+        if not path.is_file():
+            raise InputFileError(f"LLM cache not found: {path}")
+        return path
+    if home is not None:
+        path = Path(home) / "llm.sqlite3"
+        if not path.is_file():
+            raise InputFileError(f"no LLM cache in {home} (expected {path})")
+        return path
+    recorded = trace.config.get("cache_path")
+    if recorded and Path(str(recorded)).is_file():
+        return Path(str(recorded))
+    return store_path()
 
 
 def query_signature(trace: Trace) -> list[tuple]:
@@ -55,16 +100,24 @@ class RerunCheck:
         return not self.differences
 
 
-def rerun(trace: Trace) -> RerunCheck:
-    """Execute the trace's run again with ``--cache only`` and list every difference."""
+def rerun(trace: Trace, cache: str | Path | None = None, home: str | Path | None = None) -> RerunCheck:
+    """Execute the trace's run again with ``--cache only`` and list every difference.
+
+    The model replies come from the cache the run recorded (``cache_path``), or the one named
+    by ``cache`` (a file) or ``home`` (a QPLAN_HOME folder)."""
     from qplan.domains.load import load_problem
+    from qplan.llm.store import Store
     from qplan.planners.run import options_from_config, run_planner
 
     config = trace.config
     if not config.get("problem_path"):
         raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
     problem = load_problem(config["problem_path"], config.get("domain_path"))
-    result, again = run_planner(problem, str(config["planner"]), options_from_config(config, cache="only"))
+    options = options_from_config(config, cache="only")
+    store_file = cache_for(trace, cache, home) if trace.model else None
+    if store_file is not None:
+        options.llm_store = Store(store_file)
+    result, again = run_planner(problem, str(config["planner"]), options)
     differences = []
     old, new = query_signature(trace), query_signature(again)
     for index, (a, b) in enumerate(zip(old, new, strict=False)):
@@ -83,7 +136,12 @@ def rerun(trace: Trace) -> RerunCheck:
     if recorded_plan is not None and recorded_plan != result.plan:
         differences.append(f"plan: recorded {recorded_plan}, rerun {result.plan}")
     if result.status == "error" and result.error:
-        differences.append(f"the rerun ended with an error: {result.error}")
+        if "no cached reply" in result.error:
+            recorded = config.get("cache_path") or "(not recorded)"
+            differences.append(f"the cache {store_file} has no reply for a call of this run (the run recorded "
+                               f"its cache as {recorded}); pass the run's cache with --cache FILE or --home DIR")
+        else:
+            differences.append(f"the rerun ended with an error: {result.error}")
     return RerunCheck(result, differences)
 
 

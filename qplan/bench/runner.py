@@ -33,6 +33,7 @@ class RunSpec:
     planner: str
     model: str | None
     seed: int
+    domain: str = ""  # the problem's domain name, for file names and progress lines
 
     @property
     def key(self) -> str:
@@ -45,7 +46,14 @@ class RunSpec:
     def trace_name(self) -> str:
         digest = hashlib.sha256(self.key.encode()).hexdigest()[:10]
         stem = Path(self.problem_path).stem
-        return f"{self.planner.replace(':', '_')}-{stem}-s{self.seed}-{digest}.json"
+        domain = f"{self.domain}-" if self.domain else ""
+        return f"{self.planner.replace(':', '_')}-{domain}{stem}-s{self.seed}-{digest}.json"
+
+    @property
+    def label(self) -> str:
+        """The run as a person reads it: planner, seed, domain and problem."""
+        where = f"{self.domain} {Path(self.problem_path).name}" if self.domain else self.problem_path
+        return f"{self.planner} s{self.seed} {where}"
 
 
 @dataclass
@@ -63,6 +71,7 @@ class BenchConfig:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     max_cost: float | None = None
+    api_key: str | None = None  # passed to the runs, never written to run.json
     domain: str | None = None
     command: list[str] = field(default_factory=list)
 
@@ -126,7 +135,7 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
                                  f"{loaded.kind} task: use bfs or an LLM planner")
             for seed in config.seeds:
                 runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name,
-                                    config.model if spec.needs_model else None, seed))
+                                    config.model if spec.needs_model else None, seed, loaded.domain_name))
     return runs
 
 
@@ -138,7 +147,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     problem = load_problem(spec.problem_path, spec.domain_path)
     options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
                          max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
-                         api_base=config["api_base"], planner_options=config["planner_options"])
+                         api_base=config["api_base"], planner_options=config["planner_options"],
+                         api_key=config.get("api_key"))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:
@@ -149,6 +159,7 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
                            error=str(exc), failure_mode="error", qplan_version=qplan.__version__)
         return result.model_dump_json()
     path = Path(trace_dir) / spec.trace_name()
+    result.trace_file = f"{path.parent.name}/{path.name}"
     write_json_atomic(path, trace.model_dump_json() + "\n")
     return result.model_dump_json()
 
@@ -213,18 +224,21 @@ class Bench:
             "problems": c.problems,
             "runs": total,
             "prompt_templates_sha256": templates_hash(),
+            "llm_cache": str(_llm_cache_path()),
             "created": (previous or {}).get("created", self._started),
             "sessions": sessions + [session],
         }
         write_json_atomic(self.out / "run.json", manifest)
 
     def run(self, on_result: Callable[[RunResult, Tally], None] | None = None,
-            on_start: Callable[[Tally], None] | None = None) -> BenchOutcome:
+            on_start: Callable[[Tally], None] | None = None,
+            on_launch: Callable[[RunSpec], None] | None = None) -> BenchOutcome:
         self._started = time.strftime("%Y-%m-%dT%H:%M:%S")
+        previous = self.check_manifest()
+        runs = plan_runs(self.config)  # bad input fails before any folder is made
         self.out.mkdir(parents=True, exist_ok=True)
         (self.out / "traces").mkdir(exist_ok=True)
-        previous = self.check_manifest()
-        runs = plan_runs(self.config)
+        self._on_launch = on_launch
         from qplan.domains.pddl.world import import_pddlgym
 
         import_pddlgym()  # here, in the main thread, before any worker (see import_pddlgym)
@@ -247,7 +261,7 @@ class Bench:
 
     def _loop(self, todo: list[RunSpec], tally: Tally, outcome: BenchOutcome, on_result) -> None:
         finished: queue.Queue = queue.Queue()
-        shared = self.shared_config()
+        shared = {**self.shared_config(), "api_key": self.config.api_key}
         traces = str(self.out / "traces")
         jobs = max(1, self.config.jobs)
         pool = None
@@ -267,6 +281,8 @@ class Bench:
                         self._stop.set()
                         break
                     pending.pop(0)
+                    if getattr(self, "_on_launch", None):
+                        self._on_launch(spec)
                     if spec.threaded:
                         in_threads += 1
                         threading.Thread(target=self._thread_run, args=(spec, shared, traces, finished),
@@ -318,6 +334,13 @@ class Bench:
         per_run = tally.cost / priced
         # Runs already in flight will spend too: start another only if all of them fit.
         return tally.cost + per_run * (in_flight + 1) > cap
+
+
+def _llm_cache_path() -> Path:
+    """The cache and call log the runs use (``qplan replay --rerun`` reads it back)."""
+    from qplan.llm.paths import store_path
+
+    return store_path().resolve()
 
 
 def _value(future):

@@ -11,6 +11,7 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
+from qplan.core.words import count_of
 
 
 def _ints(text: str) -> list[int]:
@@ -39,6 +40,7 @@ def bench(
     accounting: opt.Accounting = "unique",
     max_steps: opt.MaxSteps = 20,
     api_base: opt.ApiBase = None,
+    api_key: opt.ApiKey = None,
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
@@ -54,7 +56,7 @@ def bench(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
         model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
         cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
-        max_cost=max_cost, domain=str(domain) if domain else None, command=["qplan", *sys.argv[1:]])
+        max_cost=max_cost, domain=str(domain) if domain else None, command=_command(), api_key=api_key)
     if dry_run:
         _dry_run(config, plan_runs(config))
         return
@@ -62,17 +64,55 @@ def bench(
 
     progress = BenchProgress()
     with progress:
-        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start)
+        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start, on_launch=progress.launch)
     tally = outcome.tally
-    summary = (f"{tally.done} runs finished ({tally.skipped} already done), {tally.successes} successes, "
-               f"mean WMQ {tally.mean_wmq:.2f}; results in {outcome.results_path}")
-    print(summary)
+    if tally.done == 0 and tally.skipped == tally.total and not outcome.interrupted:
+        print(f"nothing left to run: all {count_of(tally.total, 'run')} are already in {outcome.results_path}")
+    else:
+        print(f"{count_of(tally.done, 'run')} finished ({tally.skipped} already done), "
+              f"{count_of(tally.successes, 'success', 'successes')}"
+              + (f", mean WMQ {tally.mean_wmq:.2f}" if tally.done else "") + f"; results in {outcome.results_path}")
     if outcome.interrupted:
-        raise fail(f"interrupted: {tally.done} finished runs kept, runs in flight discarded; "
-                   f"rerun the same command to resume", 130)
+        fail(f"interrupted: {count_of(tally.done, 'finished run')} kept, runs in flight discarded; "
+             f"rerun the same command to resume", 130)
+        _exit_now(130)
     if outcome.stopped_for_cost:
         raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
                    "rerun with a higher cap to continue", 1)
+
+
+def _command() -> list[str]:
+    """The command line for run.json, with any --api-key value left out."""
+    out, hide = ["qplan"], False
+    for word in sys.argv[1:]:
+        if hide:
+            out.append("[redacted]")
+            hide = False
+        elif word == "--api-key":
+            out.append(word)
+            hide = True
+        elif word.startswith("--api-key="):
+            out.append("--api-key=[redacted]")
+        else:
+            out.append(word)
+    return out
+
+
+def _exit_now(code: int) -> None:
+    """Leave at once, past the interpreter's shutdown.
+
+    Runs in flight in threads may be inside the local model's C code; tearing the interpreter
+    down under them crashes the process (exit 139) after every result has been written. The
+    results file is fsynced per run and run.json is written, so only the streams need flushing.
+    """
+    import os
+    import threading
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if threading.active_count() > 1:
+        os._exit(code)
+    raise typer.Exit(code)
 
 
 def _dry_run(config, runs) -> None:

@@ -6,7 +6,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult
+from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult, StepEvent
 
 
 def query_line(event: QueryEvent, budget: str | None = None) -> str:
@@ -18,6 +18,20 @@ def query_line(event: QueryEvent, budget: str | None = None) -> str:
         what = f"→ s{r.next_state_id}" + (" [cyan](memory)[/cyan]" if r.cached else "")
     count = f"{event.wmq_after:>3}" + (f"/{budget}" if budget is not None else "")
     return f"  query  wmq {count}  s{q.state_id} [bold]{escape(q.action)}[/bold] {what}"
+
+
+def step_line(event: StepEvent) -> str:
+    """The end of one decision: what was proposed and what became of it."""
+    what = []
+    if event.data.get("unparseable"):
+        what.append("[red]reply unreadable[/red]")
+    if event.proposal:
+        what.append(f"proposed {len(event.proposal)} action{'s' if len(event.proposal) != 1 else ''}")
+    if event.failed_index is not None:
+        what.append(f"refused at index {event.failed_index}")
+    if event.reached_goal:
+        what.append("[green]goal reached[/green]")
+    return f"  [yellow]decision {event.index + 1}[/yellow] " + (", ".join(what) or "done")
 
 
 class LiveTrace:
@@ -33,9 +47,13 @@ class LiveTrace:
         elif isinstance(event, NoteEvent):
             self.console.print(f"  [dim]{escape(event.text)}[/dim]", highlight=False)
         elif isinstance(event, LLMCallEvent):
+            decision = "" if event.step is None else f"decision {event.step + 1} "
+            again = f" format re-prompt {event.attempt}" if event.attempt else ""
             self.console.print(
-                f"  [magenta]llm[/magenta] {escape(event.model)} {escape(event.purpose)} "
+                f"  [magenta]llm[/magenta] {decision}{escape(event.purpose)}{again} {escape(event.model)} "
                 f"({event.prompt_tokens}+{event.completion_tokens} tokens)", highlight=False)
+        elif isinstance(event, StepEvent):
+            self.console.print(step_line(event), highlight=False)
 
 
 def summary_table(result: RunResult) -> Table:

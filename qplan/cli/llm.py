@@ -34,13 +34,14 @@ def ask(
     max_tokens: Annotated[int | None, typer.Option("--max-tokens")] = 128,
     seed: opt.Seed = 0,
     api_base: opt.ApiBase = None,
+    api_key: opt.ApiKey = None,
     cache: opt.Cache = "on",
     json_out: opt.Json = False,
 ) -> None:
     """Send one message and print the reply (goes through the cache and the call log)."""
     from qplan.llm.client import LLMClient, LLMSettings
 
-    client = LLMClient(LLMSettings(cache=cache, api_base=api_base), run_id="ask")
+    client = LLMClient(LLMSettings(cache=cache, api_base=api_base, api_key=api_key), run_id="ask")
     done = client.complete([{"role": "user", "content": prompt}], model, temperature=temperature,
                            seed=seed, max_tokens=max_tokens)
     if json_out:

@@ -21,6 +21,22 @@ app = typer.Typer(
     pretty_exceptions_show_locals=False,
     rich_markup_mode=None,
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        import qplan
+
+        print(f"qplan {qplan.__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print qplan's version and exit.")) -> None:
+    """Query-efficient planning with language models: solve, benchmark and compare planners by world-model queries."""
+
+
 app.command("solve")(solve)
 app.command("validate")(validate)
 app.command("generate")(generate)

@@ -22,6 +22,10 @@ MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="Decision limi
 Model = Annotated[str | None, typer.Option("--model", "-m", help="Model for LLM planners (a litellm model string).")]
 Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and write), off, or only (never call a model).")]
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
+ApiKey = Annotated[str | None, typer.Option(
+    "--api-key", envvar="QPLAN_API_KEY", show_default=False,
+    help="API key for the model (default: the provider's variable, e.g. OPENAI_API_KEY; with --api-base and "
+         "no key, a placeholder for keyless servers). Never written to traces, logs or results.")]
 Temperature = Annotated[float | None, typer.Option("--temperature", "-t", help="Sampling temperature for LLM planners (default 0.7).")]
 Render = Annotated[str | None, typer.Option("--render", help="State text: 'text' (deterministic, default) or 'llm' (the model writes it).")]
 PlannerOption = Annotated[

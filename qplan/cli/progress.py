@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 from qplan.bench.runner import Tally
 from qplan.core.records import RunResult
@@ -49,6 +50,11 @@ class BenchProgress:
         self._progress.start()
         self._task = self._progress.add_task("bench", total=todo, stats="")
 
+    def launch(self, spec) -> None:
+        """A run starts: without a bar, say so, so a long first run does not look like a hang."""
+        if self._progress is None:
+            print(f"  start {spec.label}", file=sys.stderr, flush=True)
+
     def update(self, result: RunResult, tally: Tally) -> None:
         if self._progress is not None:
             self._progress.update(self._task, advance=1, stats=_stats(tally))
@@ -56,5 +62,6 @@ class BenchProgress:
         elapsed = time.monotonic() - tally.started
         left = tally.total - tally.skipped - tally.done
         eta = elapsed / tally.done * left if tally.done else 0
-        print(f"[{tally.done}/{tally.total - tally.skipped}] {result.planner} s{result.seed} {result.problem}: "
+        where = f"{result.domain} {Path(result.problem).name}"
+        print(f"[{tally.done}/{tally.total - tally.skipped}] {result.planner} s{result.seed} {where}: "
               f"{result.status} wmq {result.wmq} | {_stats(tally)} | eta {eta:.0f}s", file=sys.stderr, flush=True)

@@ -19,7 +19,12 @@ def replay(
     step: Annotated[bool, typer.Option("--step", help="Wait for a key after each event (q quits).")] = False,
     full: Annotated[bool, typer.Option("--full", help="Show every message of each LLM call, not only the last.")] = False,
     rerun: Annotated[bool, typer.Option("--rerun", help="Run it again with --cache only and check it reproduces exactly.")] = False,
-    json_out: opt.Json = False,
+    cache: Annotated[Path | None, typer.Option("--cache", help="With --rerun: the LLM cache file (llm.sqlite3) to "
+                                               "answer from (default: the one the run recorded).")] = None,
+    home: Annotated[Path | None, typer.Option("--home", help="With --rerun: a QPLAN_HOME folder whose cache to use "
+                                              "(e.g. demo-out/home).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the events as JSON lines (with --rerun: one JSON "
+                                           "object with the check).")] = False,
 ) -> None:
     """Re-render a run: queries, answers, LLM prompts and replies, feedback."""
     from qplan.bench.replay import load_trace
@@ -27,7 +32,7 @@ def replay(
 
     trace = load_trace(trace_file)
     if rerun:
-        check = rerun_trace(trace)
+        check = rerun_trace(trace, cache=cache, home=home)
         if json_out:
             print(json.dumps({"reproduced": check.reproduced, "differences": check.differences,
                               "result": check.result.model_dump()}))

@@ -25,6 +25,7 @@ def solve(
     model: opt.Model = None,
     cache: opt.Cache = "on",
     api_base: opt.ApiBase = None,
+    api_key: opt.ApiKey = None,
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
@@ -51,7 +52,7 @@ def solve(
         console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
     run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
-                             cache=cache, api_base=api_base,
+                             cache=cache, api_base=api_base, api_key=api_key,
                              planner_options=opt.planner_options(option, temperature, render))
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 

@@ -81,3 +81,11 @@ class CacheMissError(LLMError):
 
 class TranscriptError(LLMError):
     """A recorded-model transcript is missing, unreadable, or has no reply left."""
+
+
+class ContextExhaustedError(LLMError):
+    """A request does not fit the model's context window even after trimming old turns.
+
+    Retrying the same request cannot succeed, so it never is; the run ends with status
+    ``context_exhausted``.
+    """

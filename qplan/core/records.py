@@ -10,8 +10,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "error"]
-STATUSES: tuple[str, ...] = ("solved", "budget_exhausted", "step_limit", "no_plan", "error")
+Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "context_exhausted", "error"]
+STATUSES: tuple[str, ...] = ("solved", "budget_exhausted", "step_limit", "no_plan", "context_exhausted", "error")
 
 
 class Record(BaseModel):
@@ -155,6 +155,8 @@ class RunResult(Record):
     invalid_queries: int = 0
     repeated_queries: int = 0
     qplan_version: str = ""
+    run_id: str | None = None  # the trace's run id and the call log's run id
+    trace_file: str | None = None  # the trace, relative to the run folder (bench) or as written
 
     @property
     def optimal(self) -> bool:

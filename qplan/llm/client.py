@@ -19,12 +19,17 @@ from dataclasses import dataclass
 
 from pydantic import BaseModel
 
-from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, UsageError
+from qplan.core.errors import CacheMissError, ContextExhaustedError, LLMAuthError, LLMError, UsageError
+from qplan.llm.context import looks_like_overflow
 from qplan.llm.retry import looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
 
 CACHE_MODES = ("on", "off", "only")
+# Sent to an OpenAI-compatible server given with --api-base when no key is: llama.cpp's and
+# vLLM's servers accept any key, but the OpenAI client refuses to send a request without one.
+PLACEHOLDER_KEY = "no-key"
+API_KEY_ENV = "QPLAN_API_KEY"
 _AUTH_NAMES = {"AuthenticationError", "PermissionDeniedError", "NotFoundError", "BadRequestError"}
 
 _limit_lock = threading.Lock()
@@ -75,6 +80,23 @@ class LLMSettings:
     timeout_s: float = 120.0
     max_wait_s: float = 30.0
     api_base: str | None = None
+    api_key: str | None = None  # never part of a cache key, log row or trace
+    context_tokens: int | None = None  # overrides the model's own context window
+
+
+def resolve_api_key(explicit: str | None, api_base: str | None) -> str | None:
+    """--api-key, else $QPLAN_API_KEY, else a placeholder when --api-base names a server.
+
+    None leaves litellm to read the provider's own variable (OPENAI_API_KEY, ...)."""
+    key = explicit or os.environ.get(API_KEY_ENV) or None
+    if key:
+        from qplan.llm.secrets import remember
+
+        remember(key)
+        return key
+    if api_base and not any(os.environ.get(name) for name in ("OPENAI_API_KEY", "HOSTED_VLLM_API_KEY")):
+        return PLACEHOLDER_KEY
+    return None
 
 
 def cache_key(model: str, messages: list[dict], params: dict, sample_index: int) -> str:
@@ -121,6 +143,27 @@ class LLMClient:
         self._samples: Counter[str] = Counter()
         self._calls_per_problem: Counter[str] = Counter()
         self._lock = threading.Lock()
+        self._windows: dict[str, int | None] = {}
+
+    def context_window(self, model: str) -> int | None:
+        if self.settings.context_tokens:
+            return self.settings.context_tokens
+        if model not in self._windows:
+            from qplan.llm.context import context_window
+
+            self._windows[model] = context_window(model)
+        return self._windows[model]
+
+    def fit(self, messages: list[dict[str, str]], model: str, max_tokens: int | None = None) -> list[dict[str, str]]:
+        """``messages`` as they fit the model's context window with room for the reply: the
+        oldest turns after the task left out if needed (see qplan.llm.context). Raises
+        ContextExhaustedError when even the trimmed request is too long."""
+        window = self.context_window(model)
+        if not window:
+            return messages
+        from qplan.llm.context import DEFAULT_REPLY_TOKENS, fit, token_counter
+
+        return fit(messages, window, max_tokens or DEFAULT_REPLY_TOKENS, token_counter(model), model)
 
     def complete(self, messages: list[dict[str, str]], model: str, *, temperature: float = 0.7,
                  seed: int | None = None, max_tokens: int | None = None, stop: list[str] | None = None,
@@ -167,6 +210,9 @@ class LLMClient:
         for name in ("seed", "max_tokens", "stop", "api_base"):
             if params[name] is not None:
                 kwargs[name] = params[name]
+        api_key = resolve_api_key(self.settings.api_key, self.settings.api_base)
+        if api_key:
+            kwargs["api_key"] = api_key
         attempts = 0
         started = time.perf_counter()
         try:
@@ -180,9 +226,12 @@ class LLMClient:
             message = self._describe(model, exc, attempts)
             self._log_failure(model, messages, params, key, message, attempts)
             inner = own_error(exc)
+            names = {cls.__name__ for cls in type(exc).__mro__}
+            overflow = "ContextWindowExceededError" in names or looks_like_overflow(str(inner or exc))
+            if isinstance(inner, ContextExhaustedError) or (overflow and (inner is None or type(inner) is LLMError)):
+                raise ContextExhaustedError(message) from None
             if inner is not None:
                 raise inner from None
-            names = {cls.__name__ for cls in type(exc).__mro__}
             final = names & _AUTH_NAMES or looks_like_auth(exc)
             raise (LLMAuthError if final else LLMError)(message) from None
         latency = time.perf_counter() - started

@@ -30,6 +30,7 @@ class ScriptedModel:
     name: str
     latency_s: float = 0.0
     default: Reply | None = None  # answer when the queue is empty (None: that is an error)
+    context_tokens: int | None = None  # its context window (prompt words count as tokens)
     queue: deque = field(default_factory=deque)
     history: list[Request] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
@@ -50,6 +51,12 @@ class ScriptedModel:
             reply = self.queue.popleft() if self.queue else self.default
         if self.latency_s:
             time.sleep(self.latency_s)
+        if self.context_tokens is not None:
+            used = sum(len(str(m.get("content", "")).split()) for m in messages)
+            if used > self.context_tokens:
+                # What a real server answers to an overlong request.
+                raise LLMError(f"fake model {self.name}: prompt of {used} tokens exceeds the context window "
+                               f"of {self.context_tokens}")
         if reply is None:
             raise LLMError(f"fake model {self.name} has no reply queued")
         if isinstance(reply, BaseException):

@@ -12,7 +12,7 @@ import atexit
 import threading
 from pathlib import Path
 
-from qplan.core.errors import MissingDependencyError, UsageError
+from qplan.core.errors import ContextExhaustedError, MissingDependencyError, UsageError
 from qplan.llm.paths import model_cache
 
 BUNDLED = "gemma3-270m"
@@ -77,24 +77,48 @@ class LocalModel:
         _silence_llama_cpp(llama_cpp)
         self.path = path
         self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads, verbose=False)
+        self.n_ctx = int(self._llama.n_ctx())
         self._lock = threading.Lock()
         atexit.register(self.close)
+
+    def count_tokens(self, messages: list[dict]) -> int:
+        """Prompt tokens of ``messages`` laid out as this model sees them."""
+        prompt = few_shot_prompt(messages)
+        with self._lock:
+            return len(self._llama.tokenize(prompt.encode("utf-8"), add_bos=True))
 
     def complete(self, messages: list[dict], temperature: float, max_tokens: int | None,
                  stop: list[str] | None, seed: int | None) -> tuple[str, int, int]:
         prompt = few_shot_prompt(messages)
         with self._lock:
-            out = self._llama.create_completion(
-                prompt, max_tokens=max_tokens or 256, temperature=temperature,
-                stop=_STOP + list(stop or []), seed=seed if seed is not None else 0)
+            if self._llama is None:
+                raise UsageError("the local model is shutting down")
+            try:
+                out = self._llama.create_completion(
+                    prompt, max_tokens=max_tokens or 256, temperature=temperature,
+                    stop=_STOP + list(stop or []), seed=seed if seed is not None else 0)
+            except ValueError as exc:
+                # llama.cpp: "Requested tokens (4108) exceed context window of 4096".
+                if "context window" in str(exc):
+                    raise ContextExhaustedError(f"local model {self.path.name}: {exc}") from None
+                raise
         usage = out.get("usage", {})
         return out["choices"][0]["text"].strip(), int(usage.get("prompt_tokens", 0)), int(usage.get("completion_tokens", 0))
 
     def close(self) -> None:
-        # llama.cpp's destructor raises at interpreter shutdown; close explicitly first.
-        llama, self._llama = getattr(self, "_llama", None), None
-        if llama is not None:
-            llama.close()
+        # llama.cpp's destructor raises at interpreter shutdown; close explicitly first. A
+        # decode still running in another thread (an interrupted bench) owns the model: freeing
+        # it under that thread crashes the process, so it is left to the operating system.
+        lock = getattr(self, "_lock", None)
+        if lock is not None and not lock.acquire(timeout=0.5):
+            return
+        try:
+            llama, self._llama = getattr(self, "_llama", None), None
+            if llama is not None:
+                llama.close()
+        finally:
+            if lock is not None:
+                lock.release()
 
 
 def local_model(name: str) -> LocalModel:

@@ -43,7 +43,10 @@ def looks_like_auth(exc: BaseException) -> bool:
 
 
 def is_retryable(exc: BaseException) -> bool:
-    if own_error(exc) is not None or looks_like_auth(exc):
+    from qplan.llm.context import looks_like_overflow
+
+    # An overflowing request fails the same way every time, whatever the error type says.
+    if own_error(exc) is not None or looks_like_auth(exc) or looks_like_overflow(str(exc)):
         return False
     names = {cls.__name__ for cls in type(exc).__mro__}
     if names & FINAL_NAMES:

@@ -15,6 +15,7 @@ after the whole sequence, no format re-prompts), which reproduces its recorded r
 from __future__ import annotations
 
 from qplan.core.errors import UsageError
+from qplan.core.words import count_of
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
 from qplan.planners.parsing import paper_sequence
@@ -52,7 +53,7 @@ class Boomerang(LLMPlanner):
                 return Outcome(status="solved", plan=[a for a, _ in steps], steps=step + 1)
             messages = messages + [{"role": "user", "content": self.retry_prompt(feedback, steps)}]
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"no plan reached the goal within {task.max_steps} decisions")
+                       error=f"no plan reached the goal within {count_of(task.max_steps, 'decision')}")
 
     def propose(self, messages):
         if self.parse_mode == "paper":

@@ -98,6 +98,8 @@ class LLMPlanner(Planner):
 
     # -- model calls -----------------------------------------------------------
     def complete(self, messages: list[dict[str, str]], purpose: str, attempt: int = 0) -> str:
+        # The LLM layer leaves out old turns that would overflow the model's context window.
+        messages = self.task.llm.fit(messages, self.task.model, self.max_tokens)
         done = self.task.llm.complete(messages, self.task.model, temperature=self.temperature, seed=self.task.seed,
                                       max_tokens=self.max_tokens, metadata={"problem": self.task.problem.key})
         self.oracle.record(LLMCallEvent(

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
+from qplan.core.words import count_of
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.bfs import backtrack
 from qplan.planners.llm_base import LLMPlanner, Unparseable
@@ -65,7 +66,7 @@ class ReAct(LLMPlanner):
             visited.add(state)
             feedback = f"Observation: {answer.action} was carried out.\n"
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the goal was not reached within {task.max_steps} decisions")
+                       error=f"the goal was not reached within {count_of(task.max_steps, 'decision')}")
 
     def fresh_conversation(self, lessons: list[str]) -> list[dict[str, str]]:
         system = render("react_system", domain=self.domain_text())
@@ -139,7 +140,7 @@ class ReActSelect(LLMPlanner):
                 return Outcome(status="solved", plan=shortest_path(edges, start, child), steps=step + 1)
             feedback = f"Observation: from state {sid}, {answer.action} led to state {number}.\n"
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the goal was not reached within {task.max_steps} decisions")
+                       error=f"the goal was not reached within {count_of(task.max_steps, 'decision')}")
 
     def _choice(self, text: str) -> tuple[int, str]:
         sid = parse_state_id(text)

@@ -5,11 +5,12 @@ from __future__ import annotations
 import random
 import time
 import uuid
+from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import qplan
-from qplan.core.errors import BudgetExhausted, QplanError, UsageError
+from qplan.core.errors import BudgetExhausted, ContextExhaustedError, QplanError, UsageError
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
@@ -28,6 +29,7 @@ class RunOptions:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    api_key: str | None = None  # never written to a trace or a result
 
 
 def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
@@ -67,6 +69,11 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     if spec.pddl_only and problem.kind != "pddl":
         raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {problem.key} is a "
                          f"{problem.kind} task: use bfs or an LLM planner")
+    if spec.needs_model:
+        from qplan.llm.context import planner_defaults
+
+        # Model-specific defaults (short replies for local/ models); the user's options win.
+        options.planner_options = {**planner_defaults(options.model), **options.planner_options}
     planner = registry.create(spec.name, options.planner_options)
     run_id = uuid.uuid4().hex[:12]
     trace = Trace(problem=problem.key, domain=problem.domain_name, planner=spec.name,
@@ -79,8 +86,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     if spec.needs_model:
         from qplan.llm.client import LLMClient, LLMSettings
 
-        llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base), store=options.llm_store,
-                        run_id=run_id)
+        llm = LLMClient(LLMSettings(cache=options.cache, api_base=options.api_base, api_key=options.api_key),
+                        store=options.llm_store, run_id=run_id)
+        trace.config["cache_path"] = str(Path(llm.store.path).resolve())
     task = PlanningTask(problem=problem, oracle=oracle, seed=options.seed, max_steps=options.max_steps,
                         model=options.model if spec.needs_model else None, llm=llm,
                         rng=random.Random(options.seed))
@@ -93,6 +101,9 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
                           steps=getattr(planner, "step_index", 0) + 1)
     except UsageError:
         raise
+    except ContextExhaustedError as exc:
+        outcome = Outcome(status="context_exhausted", error=str(exc), failure_mode="context_exhausted",
+                          steps=getattr(planner, "step_index", 0))
     except QplanError as exc:
         outcome = Outcome(status="error", error=str(exc), failure_mode="error")
     wall = time.perf_counter() - started
@@ -142,6 +153,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         invalid_queries=oracle.invalid_queries,
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
+        run_id=run_id,
     )
     # The trace keeps the outcome too, so a replay can compare against it.
     trace.config["plan"] = list(result.plan)

@@ -16,6 +16,7 @@ from collections.abc import Hashable
 from dataclasses import dataclass
 
 from qplan.core.errors import UsageError
+from qplan.core.words import count_of
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, Unparseable, option
 from qplan.planners.parsing import RATINGS, parse_rating
@@ -145,7 +146,7 @@ class ToIBFS(TreeOfInteraction):
                 if fresh:
                     beam = self.update_beam(fresh, beam_width)
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the search did not reach the goal within {task.max_steps} iterations")
+                       error=f"the search did not reach the goal within {count_of(task.max_steps, 'iteration')}")
 
 
     @staticmethod
@@ -186,4 +187,4 @@ class ToIDFS(TreeOfInteraction):
             for child in sorted(kept, key=lambda n: (SCORE[n.rating], -n.order)):
                 stack.append(child)
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the search did not reach the goal within {task.max_steps} iterations")
+                       error=f"the search did not reach the goal within {count_of(task.max_steps, 'iteration')}")
