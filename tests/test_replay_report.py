@@ -118,7 +118,11 @@ def test_report_numbers_on_a_hand_checked_file(tmp_path):
 def test_report_formats(tmp_path):
     folder = write_run(tmp_path, HAND)
     md = runner.invoke(app, ["report", str(folder), "--format", "markdown"]).stdout
-    assert "| blocksworld | boomerang | fake/m | 4 | 0.750 | 8.75 | 6.50 | 0.500 | 2.50 | 250 | 25 | 0.1000 |" in md
+    # Wilson 95 % interval of 3 of 4 worked by hand: centre 0.6275, half-width 0.3269.
+    assert ("| blocksworld | boomerang | fake/m | 4 | 0.750 | 0.30-0.95 | 8.75 | 8.75 | 6.50 | 0.500 | 2.50 | 250 | 25 "
+            "| 0.1000 |") in md
+    # classical: 8 queries solved, 25 failed -> capped (8 + 20) / 2 = 14, uncapped (8 + 25) / 2 = 16.5
+    assert "| blocksworld | classical | - | 2 | 0.500 | 0.09-0.91 | 16.50 | 14.00 |" in md
     rows = list(csv.DictReader(io.StringIO(runner.invoke(app, ["report", str(folder), "--format", "csv"]).stdout)))
     assert rows[0]["planner"] == "boomerang" and float(rows[0]["success"]) == 0.75
     data = json.loads(runner.invoke(app, ["report", str(folder), "--format", "json", "--reference", "paper"]).stdout)

@@ -2,11 +2,23 @@
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 
+from qplan.bench.reference import canonical_domain
 from qplan.core.records import RunResult
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval (95 % by default) of a success rate; (0, 1) for no runs."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 @dataclass
@@ -24,20 +36,36 @@ class Row:
     mean_completion_tokens: float
     cost_usd: float | None
     budget: int | None
+    mean_wmq_capped: float | None = None  # failures counted at the budget, as the paper's main text
+    success_low: float = 0.0  # Wilson 95 % interval of the success rate
+    success_high: float = 1.0
 
     def as_dict(self) -> dict:
         return asdict(self)
 
 
 def group_key(r: RunResult) -> tuple[str, str, str]:
-    return (r.domain, r.planner, r.model or "-")
+    return (canonical_domain(r.domain), r.planner, r.model or "-")
 
 
-def grouped(results: Iterable[RunResult]) -> dict[tuple[str, str, str], list[RunResult]]:
-    groups: dict[tuple[str, str, str], list[RunResult]] = {}
+def grouped(results: Iterable[RunResult], by_budget: bool = False) -> dict[tuple, list[RunResult]]:
+    """Runs by (canonical domain, planner, model), and by budget too when ``by_budget``."""
+    groups: dict[tuple, list[RunResult]] = {}
     for r in results:
-        groups.setdefault(group_key(r), []).append(r)
+        key = group_key(r) + ((-1 if r.budget is None else r.budget,) if by_budget else ())
+        groups.setdefault(key, []).append(r)
     return {k: groups[k] for k in sorted(groups)}
+
+
+def capped_wmq(r: RunResult) -> int | None:
+    """WMQ with a failure counted at the budget (None without a budget)."""
+    if r.budget is None:
+        return None
+    return min(r.wmq, r.budget) if r.success else r.budget
+
+
+def mixed_budgets(results: Iterable[RunResult]) -> bool:
+    return len({r.budget for r in results}) > 1
 
 
 def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
@@ -45,9 +73,13 @@ def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
     known = [r for r in runs if r.optimal_length is not None]
     costs = [r.cost_usd for r in runs if r.llm_calls]
     budgets = {r.budget for r in runs}
+    capped = [capped_wmq(r) for r in runs]
+    wins = sum(r.success for r in runs)
+    low, high = wilson(wins, n)
     return Row(
         domain=key[0], planner=key[1], model=key[2], runs=n,
-        success=sum(r.success for r in runs) / n,
+        success=wins / n, success_low=low, success_high=high,
+        mean_wmq_capped=None if any(c is None for c in capped) else sum(capped) / n,
         mean_wmq=sum(r.wmq for r in runs) / n,
         median_wmq=float(statistics.median(r.wmq for r in runs)),
         optimality=(sum(r.optimal for r in known) / len(known)) if known else None,
@@ -60,7 +92,9 @@ def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
 
 
 def table(results: Iterable[RunResult]) -> list[Row]:
-    return [row(key, runs) for key, runs in grouped(results).items()]
+    """One row per domain x planner x model, and per budget when the results mix budgets."""
+    results = list(results)
+    return [row(key, runs) for key, runs in grouped(results, by_budget=mixed_budgets(results)).items()]
 
 
 def success_curve(runs: list[RunResult], max_budget: int | None = None) -> list[tuple[int, float]]:

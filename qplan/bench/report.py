@@ -2,29 +2,51 @@
 
 from __future__ import annotations
 
-import base64
 import csv
-import html
 import io
 import json
 from pathlib import Path
 
 from qplan.bench.metrics import Row
-from qplan.bench.reference import PAPER, PAPER_LLM, domain_family
+from qplan.bench.reference import DOMAINS, PAPER_LLM, paper_counterpart, paper_planner, paper_value
 
-COLUMNS = [("domain", "domain"), ("planner", "planner"), ("model", "model"), ("runs", "runs"),
-           ("success", "success"), ("mean_wmq", "mean WMQ"), ("median_wmq", "median WMQ"),
-           ("optimality", "optimal"), ("mean_llm_calls", "LLM calls"), ("mean_prompt_tokens", "prompt tok"),
-           ("mean_completion_tokens", "completion tok"), ("cost_usd", "cost USD")]
+# (field, title, what it means): the full table, in markdown, CSV, JSON and HTML.
+COLUMNS = [
+    ("domain", "domain", "canonical domain name (PlanBench's blocksworld-4ops is blocksworld)"),
+    ("planner", "planner", "qplan planner; '(paper)' rows are the paper's published figures"),
+    ("model", "model", "model of LLM planners; for paper rows the paper's model or classical configuration"),
+    ("budget", "budget", "WMQ budget of the runs (shown when the runs mix budgets)"),
+    ("runs", "runs", "runs in the group (planner x problem x seed); for paper rows its problem count"),
+    ("success", "success", "share of runs that reached the goal within the WMQ budget"),
+    ("success_ci", "95% CI", "Wilson 95 % interval of the success rate"),
+    ("mean_wmq", "mean WMQ", "mean world-model queries per run, every query counted (uncapped)"),
+    ("mean_wmq_capped", "capped WMQ", "mean WMQ with failures counted at the budget, as the paper's main text"),
+    ("median_wmq", "median WMQ", "median world-model queries per run (uncapped)"),
+    ("optimality", "optimal", "share of runs whose plan is as short as the known optimal plan"),
+    ("mean_llm_calls", "LLM calls", "mean model calls per run"),
+    ("mean_prompt_tokens", "prompt tok", "mean prompt tokens per run"),
+    ("mean_completion_tokens", "completion tok", "mean completion tokens per run"),
+    ("cost_usd", "cost USD", "total cost of the group; 'unknown' when any call's price is not known"),
+]
+# The default terminal table: what matters first, dropped from the end until it fits.
+COMPACT = ["domain", "planner", "budget", "runs", "success", "mean_wmq", "mean_wmq_capped", "optimality",
+           "mean_llm_calls", "mean_prompt_tokens", "cost_usd"]
+ESSENTIAL = 6  # domain, planner, budget, runs, success, mean WMQ: never dropped
+
+
+def columns(with_budget: bool) -> list[tuple[str, str, str]]:
+    return [c for c in COLUMNS if c[0] != "budget" or with_budget]
 
 
 def cell(row: Row, name: str) -> str:
+    if name == "success_ci":
+        return f"{row.success_low:.2f}-{row.success_high:.2f}"
     value = getattr(row, name)
     if value is None:
         return "-" if name != "cost_usd" else "unknown"
     if name in ("success", "optimality"):
         return f"{value:.3f}"
-    if name in ("mean_wmq", "median_wmq", "mean_llm_calls"):
+    if name in ("mean_wmq", "median_wmq", "mean_llm_calls", "mean_wmq_capped"):
         return f"{value:.2f}"
     if name in ("mean_prompt_tokens", "mean_completion_tokens"):
         return f"{value:.0f}"
@@ -33,80 +55,137 @@ def cell(row: Row, name: str) -> str:
     return str(value)
 
 
-def reference_rows(rows: list[Row]) -> list[list[str]]:
-    """The paper's figures for the domains and planners present in ``rows``."""
+def reference_entries(rows: list[Row]) -> list[dict[str, str]]:
+    """The paper's figures for the domains and planners present in ``rows`` (by column name)."""
     out = []
     seen = set()
     for r in rows:
-        family = domain_family(r.domain)
-        planner = "classical" if r.planner.startswith("classical") else r.planner
-        key = (family, planner)
-        if key in seen or planner not in PAPER.get(family, {}):
+        counterpart = paper_counterpart(r.domain)
+        planner = paper_planner(r.planner)
+        value = paper_value(r.domain, r.planner)
+        key = (counterpart, planner)
+        if value is None or key in seen:
             continue
         seen.add(key)
-        success, wmq = PAPER[family][planner]
-        calls, tokens = PAPER_LLM.get(planner, (None, None)) if family == "blocksworld" else (None, None)
-        out.append([family, f"{planner} (paper)", "gpt-4-turbo" if planner != "classical" else "-", "-",
-                    f"{success:.3f}", "-" if wmq is None else f"{wmq:.2f}", "-", "-",
-                    "-" if calls is None else f"{calls:.2f}", "-" if tokens is None else f"{tokens:.0f}", "-", "-"])
+        calls, tokens = PAPER_LLM.get(planner, (None, None)) if counterpart == "blocksworld" else (None, None)
+        entry = {name: "-" for name, _, _ in COLUMNS}
+        entry.update(
+            domain=r.domain, planner=f"{planner} (paper)", model=value.setting, budget="20",
+            runs="600" if counterpart == "blocksworld" else "100", success=f"{value.success:.3f}",
+            mean_wmq="-" if value.mean_wmq is None else f"{value.mean_wmq:.2f}",
+            mean_wmq_capped="-" if value.mean_wmq_capped is None else f"{value.mean_wmq_capped:.2f}",
+            mean_llm_calls="-" if calls is None else f"{calls:.2f}",
+            mean_prompt_tokens="-" if tokens is None else f"{tokens:.0f}", cost_usd="-")
+        out.append(entry)
     return out
 
 
+def reference_rows(rows: list[Row], with_budget: bool = False) -> list[list[str]]:
+    return [[e[name] for name, _, _ in columns(with_budget)] for e in reference_entries(rows)]
+
+
+def _with_budget(rows: list[Row]) -> bool:
+    return len({r.budget for r in rows}) > 1
+
+
 def as_lists(rows: list[Row], reference: bool) -> list[list[str]]:
-    body = [[cell(r, name) for name, _ in COLUMNS] for r in rows]
-    return body + (reference_rows(rows) if reference else [])
+    wb = _with_budget(rows)
+    body = [[cell(r, name) for name, _, _ in columns(wb)] for r in rows]
+    return body + (reference_rows(rows, wb) if reference else [])
 
 
 def markdown(rows: list[Row], reference: bool = False) -> str:
-    head = [title for _, title in COLUMNS]
+    head = [title for _, title, _ in columns(_with_budget(rows))]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(values) + " |" for values in as_lists(rows, reference)]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + _notes(rows, reference)
+
+
+def _notes(rows: list[Row], reference: bool) -> str:
+    notes = []
+    if reference:
+        notes.append("Paper rows: success within 20 WMQ; 'mean WMQ' uncapped, 'capped WMQ' with failures "
+                     "counted at 20; '-' where the paper gives no such figure.")
+        missing = sorted({r.domain for r in rows if paper_counterpart(r.domain) is None})
+        if missing:
+            notes.append(f"No paper counterpart for: {', '.join(missing)}.")
+    return "".join(f"\n{n}\n" for n in notes)
 
 
 def csv_text(rows: list[Row], reference: bool = False) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow([name for name, _ in COLUMNS])
+    names = [name for name, _, _ in columns(_with_budget(rows))]
+    writer.writerow(names)
     for r in rows:
-        writer.writerow(["" if getattr(r, n) is None else getattr(r, n) for n, _ in COLUMNS])
+        writer.writerow([cell(r, name) if name == "success_ci" else
+                         ("" if getattr(r, name) is None else getattr(r, name)) for name in names])
     if reference:
-        writer.writerows(reference_rows(rows))
+        writer.writerows(reference_rows(rows, _with_budget(rows)))
     return buffer.getvalue()
 
 
 def json_text(rows: list[Row], reference: bool = False) -> str:
     data: dict = {"rows": [r.as_dict() for r in rows]}
     if reference:
-        data["reference"] = [dict(zip([n for n, _ in COLUMNS], values, strict=True)) for values in reference_rows(rows)]
+        refs = []
+        for entry in reference_entries(rows):
+            value = paper_value(entry["domain"], entry["planner"].removesuffix(" (paper)"))
+            refs.append({**entry, "wmq_capped": {"mean_wmq": False, "mean_wmq_capped": True},
+                         "paper_domain": DOMAINS[paper_counterpart(entry["domain"])].paper,
+                         "source": value.source if value else ""})
+        data["reference"] = refs
     return json.dumps(data, indent=1) + "\n"
 
 
-def rich_table(rows: list[Row], reference: bool = False):
+def rich_table(rows: list[Row], reference: bool = False, width: int | None = None):
+    """The terminal table: planner and model share a cell (two lines), and the least important
+    columns are left out until the table fits ``width``."""
+    from rich import box
     from rich.table import Table
 
-    table = Table(*[title for _, title in COLUMNS], title="qplan report")
-    for values in as_lists(rows, reference):
-        table.add_row(*values)
+    wb = _with_budget(rows)
+    chosen = [name for name in COMPACT if name != "budget" or wb]
+    titles = {name: title for name, title, _ in COLUMNS}
+    body = [{**{name: cell(r, name) for name in chosen}, "planner": _stack(r.planner, r.model)} for r in rows]
+    if reference:
+        body += [{**e, "planner": _stack(e["planner"], e["model"])} for e in reference_entries(rows)]
+    first_reference = len(rows)
+
+    def measure(names: list[str]) -> int:
+        total = 0
+        for name in names:
+            cells = [titles[name], *(line for b in body for line in b[name].split("\n"))]
+            total += max(len(_short_title(titles[name], name)), *(len(c) for c in cells[1:]), 1) + 2
+        return total + 1
+
+    while width and len(chosen) > ESSENTIAL and measure(chosen) > width:
+        chosen.pop()
+    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title="qplan report", show_lines=False)
+    for name in chosen:
+        table.add_column(_short_title(titles[name], name), justify="left" if name in ("domain", "planner") else "right",
+                         no_wrap=True, overflow="fold")
+    for index, values in enumerate(body):
+        table.add_row(*[values[name] for name in chosen], end_section=index == first_reference - 1 and reference,
+                      style="dim" if index >= first_reference else None)
+    if reference:
+        table.caption = "dim rows: the paper (success within 20 WMQ; capped WMQ counts failures at 20)"
     return table
 
 
-def html_page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report") -> str:
-    """One page, no external references: tables inline, figures as data URIs."""
-    head = "".join(f"<th>{html.escape(t)}</th>" for _, t in COLUMNS)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(v)}</td>" for v in values) + "</tr>"
-                   for values in as_lists(rows, reference))
-    figures = []
-    for path in images:
-        if path.suffix == ".png":
-            data = base64.b64encode(path.read_bytes()).decode()
-            figures.append(f'<figure><img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
-                           f"<figcaption>{html.escape(path.stem)}</figcaption></figure>")
-    style = ("body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse;font-size:13px}"
-             "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}"
-             "td:nth-child(-n+3){text-align:left}figure{display:inline-block;margin:1em}img{max-width:560px}")
-    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{html.escape(title)}</title>"
-            f"<style>{style}</style></head><body><h1>{html.escape(title)}</h1>"
-            f"<p>Success means the goal was reached within the WMQ budget.</p>"
-            f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-            f"{''.join(figures)}</body></html>\n")
+def _stack(planner: str, model: str) -> str:
+    return planner if model in ("-", "") else f"{planner}\n  {model}"
+
+
+def _short_title(title: str, name: str) -> str:
+    return {"mean_wmq": "WMQ", "mean_wmq_capped": "capped", "mean_llm_calls": "calls",
+            "mean_prompt_tokens": "prompt", "cost_usd": "USD", "optimality": "optimal"}.get(name, title)
+
+
+def html_page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
+              details: list[dict] | None = None) -> str:
+    """One page, no external references: run details, the table with its column key, and the
+    figures inlined as data URIs with captions."""
+    from qplan.bench.html import page
+
+    return page(rows, images, reference, title=title, details=details or [])

@@ -38,7 +38,7 @@ def bench(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="Count the runs (and estimate tokens and cost), run nothing.")] = False,
     domain: opt.DomainFile = None,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = 20,
+    max_steps: opt.MaxSteps = None,
     api_base: opt.ApiBase = None,
     api_key: opt.ApiKey = None,
     temperature: opt.Temperature = None,
@@ -54,7 +54,7 @@ def bench(
     opt.choice(cache, CACHE_MODES, "cache mode")
     config = BenchConfig(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
-        model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
+        model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=opt.max_steps_for(max_steps, model), jobs=jobs,
         cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
         max_cost=max_cost, domain=str(domain) if domain else None, command=_command(), api_key=api_key)
     if dry_run:

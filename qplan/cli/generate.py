@@ -20,18 +20,25 @@ def generate(
     seed: opt.Seed = 0,
     min_length: Annotated[int, typer.Option("--min-length", min=0, help="Shortest optimal plan accepted.")] = 4,
     max_length: Annotated[int, typer.Option("--max-length", min=1, help="Longest optimal plan accepted.")] = 20,
+    force: Annotated[bool, typer.Option("--force", help="Replace the problems and meta.json already in --out.")] = False,
 ) -> None:
     """Write COUNT seeded problems with their optimal lengths in meta.json.
 
     PDDL domains: optimal plans from Fast Downward A*+LM-cut. Cooking: problem i is task family
     i % 10 with seed SEED + i // 10, distractor stations and items added and objects renamed;
-    optimal plans from breadth-first search over the simulator.
+    optimal plans from A* search over the simulator (admissible heuristic, so optimal).
+
+    A folder that already holds problems is refused (stale ones would outlive the new
+    meta.json) unless --force, which removes them first.
     """
     from rich.console import Console
 
     from qplan.domains.problemset import generate_set, generator
 
     console = Console(stderr=True)
+    from qplan.domains.problemset import clear_problem_folder
+
+    clear_problem_folder(out, force)
 
     def progress(done: int, total: int) -> None:
         if console.is_terminal:

@@ -18,7 +18,9 @@ Planner = Annotated[str, typer.Option("--planner", "-p", help="Planner name; see
 Accounting = Annotated[
     str, typer.Option("--accounting", help="WMQ accounting: 'unique' (repeats and invalid actions free) or 'strict'."),
 ]
-MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="Decision limit for LLM planners.")]
+MaxSteps = Annotated[int | None, typer.Option(
+    "--max-steps", min=1, show_default=False,
+    help="Decision limit for LLM planners (default 20; 5 for local/ models, which take seconds per call).")]
 Model = Annotated[str | None, typer.Option("--model", "-m", help="Model for LLM planners (a litellm model string).")]
 Cache = Annotated[str, typer.Option("--cache", help="LLM cache: on (read and write), off, or only (never call a model).")]
 ApiBase = Annotated[str | None, typer.Option("--api-base", help="Base URL of an OpenAI-compatible server (vLLM, llama.cpp).")]
@@ -49,6 +51,15 @@ def planner_options(pairs: list[str] | None, temperature: float | None = None, r
     if render is not None:
         out["render"] = render
     return out
+
+
+def max_steps_for(max_steps: int | None, model: str | None) -> int:
+    """--max-steps, else the default for the model (qplan.llm.context)."""
+    if max_steps is not None:
+        return max_steps
+    from qplan.llm.context import default_max_steps
+
+    return default_max_steps(model)
 
 
 def choice(value: str, allowed: tuple[str, ...], what: str) -> str:

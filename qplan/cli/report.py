@@ -15,6 +15,22 @@ from qplan.core.errors import UsageError
 FORMATS = ("table", "markdown", "csv", "json")
 
 
+def run_details(run_dirs: list[Path]) -> list[dict]:
+    """The run.json of each run folder (how its runs were made), where there is one."""
+    import json
+
+    out = []
+    for run_dir in run_dirs:
+        folder = run_dir if run_dir.is_dir() else run_dir.parent
+        manifest = folder / "run.json"
+        if manifest.is_file():
+            try:
+                out.append({"folder": str(folder), **json.loads(manifest.read_text())})
+            except ValueError:
+                continue
+    return out
+
+
 @clean_exit
 def report(
     run_dirs: Annotated[list[Path], typer.Argument(help="Run folders written by qplan bench (or results.jsonl files).")],
@@ -43,7 +59,7 @@ def report(
         console = Console()
         if not console.is_terminal:
             console = Console(width=240)  # a pipe or file gets the whole table, not a squeezed one
-        console.print(rich_table(rows, with_reference))
+        console.print(rich_table(rows, with_reference, width=console.width))
     elif fmt == "markdown":
         print(markdown(rows, with_reference), end="")
     elif fmt == "csv":
@@ -62,5 +78,5 @@ def report(
             typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
         if html_file is not None:
             html_file.parent.mkdir(parents=True, exist_ok=True)
-            html_file.write_text(html_page(rows, images, with_reference))
+            html_file.write_text(html_page(rows, images, with_reference, details=run_details(run_dirs)))
             typer.echo(f"wrote {html_file}", err=True)

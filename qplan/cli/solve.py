@@ -21,7 +21,7 @@ def solve(
     budget: opt.Budget = 20,
     seed: opt.Seed = 0,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = 20,
+    max_steps: opt.MaxSteps = None,
     model: opt.Model = None,
     cache: opt.Cache = "on",
     api_base: opt.ApiBase = None,
@@ -51,7 +51,7 @@ def solve(
     if not json_out and console.is_terminal:
         console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
-    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
+    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=opt.max_steps_for(max_steps, model), model=model,
                              cache=cache, api_base=api_base, api_key=api_key,
                              planner_options=opt.planner_options(option, temperature, render))
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import qplan
-from qplan.core.errors import InputFileError, UnknownDomainError
+from qplan.core.errors import InputFileError, UnknownDomainError, UsageError
 from qplan.domains.load import META_FILE
 
 SHIPPED_DIR = Path(__file__).resolve().parents[2] / "domains"
@@ -29,6 +29,22 @@ def shipped_domain_file(domain: str) -> Path:
     if not path.is_file():
         raise InputFileError(f"the shipped domain file {path} is missing (run from a qplan checkout)")
     return path
+
+
+def clear_problem_folder(out: str | Path, force: bool) -> None:
+    """Refuse to write a set over an older one, or with ``force`` remove the older one's
+    problems, domain copy and meta.json (nothing else in the folder is touched)."""
+    folder = Path(out)
+    if not folder.is_dir():
+        return
+    old = [p for p in folder.iterdir() if p.is_file() and (p.suffix in (".pddl", ".json"))]
+    if not old:
+        return
+    if not force:
+        raise UsageError(f"{folder} already holds {len(old)} problem files; choose an empty folder or pass "
+                         "--force to replace them")
+    for path in old:
+        path.unlink()
 
 
 def generator(domain: str):

@@ -253,6 +253,10 @@ class LLMClient:
         for prefix in ("litellm.", f"{name}: ", "litellm.", f"{name}: "):
             text = text.removeprefix(prefix)
         tries = f" after {attempts} attempts" if attempts > 1 else ""
+        if looks_like_auth(exc):
+            # Providers report this as a server error; say what it is and how to fix it.
+            return redact(f"model {model}: missing credentials: pass --api-key, set {API_KEY_ENV} or the "
+                          f"provider's key variable (e.g. OPENAI_API_KEY) ({text[:160]})")
         return redact(f"model {model} failed{tries}: {type(exc).__name__}: {text[:300]}")
 
     def _log(self, done: Completion, messages: list, params: dict, error: str | None) -> None:

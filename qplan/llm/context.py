@@ -25,7 +25,9 @@ DEFAULT_REPLY_TOKENS = 256
 
 # Planner options for the bundled-size local models: short replies and one format reminder
 # keep a run of the README's example near a minute on two cores. Explicit options win.
-LOCAL_DEFAULTS: dict[str, object] = {"max_tokens": 160, "format_retries": 1}
+LOCAL_DEFAULTS: dict[str, object] = {"max_tokens": 96, "format_retries": 1}
+LOCAL_MAX_STEPS = 5
+DEFAULT_MAX_STEPS = 20
 
 _OVERFLOW = re.compile(r"context (window|length)|maximum context|too many tokens|exceeds? .*context|"
                        r"prompt is too long|input is too long", re.IGNORECASE)
@@ -41,6 +43,11 @@ def planner_defaults(model: str | None) -> dict[str, object]:
     if model and model.split("/", 1)[0] == "local":
         return dict(LOCAL_DEFAULTS)
     return {}
+
+
+def default_max_steps(model: str | None) -> int:
+    """The decision limit when none is given: fewer for local/ models, whose calls take seconds."""
+    return LOCAL_MAX_STEPS if model and model.split("/", 1)[0] == "local" else DEFAULT_MAX_STEPS
 
 
 def context_window(model: str) -> int | None:

@@ -67,8 +67,30 @@ def _silence_llama_cpp(llama_cpp) -> None:
         llama_cpp.llama_log_set(quiet, ctypes.c_void_p(0))
 
 
+def default_threads() -> int:
+    """Threads for llama.cpp: ``$QPLAN_LOCAL_THREADS``, else 2, or 1 on a machine already busier
+    than its cores. llama.cpp's threads spin while they wait for each other; on an oversubscribed
+    machine two of them did the same call with 3-4 times the CPU time of one (measured, 2 cores)."""
+    import os
+
+    explicit = os.environ.get("QPLAN_LOCAL_THREADS")
+    if explicit and explicit.isdigit() and int(explicit) > 0:
+        return int(explicit)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    try:
+        busy = os.getloadavg()[0] >= cores
+    except OSError:
+        busy = False
+    return 1 if busy or cores < 2 else 2
+
+
+# The bundled model's context window. 2,048 tokens hold a Blocksworld conversation of several
+# decisions; a longer window only makes each call slower (qplan.llm.context trims to fit).
+DEFAULT_N_CTX = 2048
+
+
 class LocalModel:
-    def __init__(self, path: Path, n_ctx: int = 4096, threads: int = 2):
+    def __init__(self, path: Path, n_ctx: int = DEFAULT_N_CTX, threads: int | None = None):
         try:
             import llama_cpp
             from llama_cpp import Llama
@@ -76,7 +98,8 @@ class LocalModel:
             raise MissingDependencyError(INSTALL_HINT) from exc
         _silence_llama_cpp(llama_cpp)
         self.path = path
-        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads, verbose=False)
+        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads or default_threads(),
+                            verbose=False)
         self.n_ctx = int(self._llama.n_ctx())
         self._lock = threading.Lock()
         atexit.register(self.close)

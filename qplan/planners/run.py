@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import qplan
-from qplan.core.errors import BudgetExhausted, ContextExhaustedError, QplanError, UsageError
+from qplan.core.errors import BudgetExhausted, ContextExhaustedError, LLMAuthError, QplanError, UsageError
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
@@ -99,8 +99,8 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     except BudgetExhausted as exc:
         outcome = Outcome(status="budget_exhausted", error=str(exc), failure_mode="budget_exhausted",
                           steps=getattr(planner, "step_index", 0) + 1)
-    except UsageError:
-        raise
+    except (UsageError, LLMAuthError):
+        raise  # fixed by changing the command (a key, a model name), not by running again
     except ContextExhaustedError as exc:
         outcome = Outcome(status="context_exhausted", error=str(exc), failure_mode="context_exhausted",
                           steps=getattr(planner, "step_index", 0))

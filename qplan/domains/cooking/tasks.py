@@ -162,7 +162,7 @@ def generate_cooking(count: int, seed: int, out: str | Path, progress=None) -> d
         entries[name] = {"family": family, "seed": problem_seed, "optimal_length": len(plan)}
         if progress:
             progress(index + 1, count)
-    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "breadth-first search",
+    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "A* search (admissible heuristic)",
             "problems": entries}
     (folder / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
     return meta

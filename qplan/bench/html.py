@@ -1,0 +1,109 @@
+"""The self-contained HTML report: run details, the results table with a key to its columns,
+the paper's rows set apart, and the figures inlined with captions that say what they show."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+
+from qplan.bench.metrics import Row
+
+STYLE = (
+    "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;line-height:1.4}"
+    "table{border-collapse:collapse;font-size:13px;margin:0.5em 0}"
+    "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right;vertical-align:top}th{background:#f0f0f0}"
+    "td.l,th.l{text-align:left}tr.paper td{background:#fbf6e6;font-style:italic;color:#555}"
+    "tr.sep td{background:#eee3bf;font-weight:bold;text-align:left;border-top:3px solid #b59b45}"
+    "table.details td{text-align:left}table.details th{text-align:left;width:11em}"
+    "code{font-size:12px;background:#f6f6f6;padding:1px 3px}dl.key{font-size:13px;columns:2}"
+    "dl.key dt{font-weight:bold;float:left;clear:left;margin-right:0.5em}dl.key dd{margin:0 0 0.3em 0}"
+    "figure{display:inline-block;margin:1em 1em 1em 0;vertical-align:top;max-width:580px}"
+    "img{max-width:580px;border:1px solid #ddd}figcaption{font-size:13px;color:#444}"
+)
+LEFT = ("domain", "planner", "model")
+
+
+def _e(value: object) -> str:
+    return html.escape(str(value))
+
+
+def details_section(details: list[dict]) -> str:
+    """One block per run folder: how it was run, when, with what."""
+    if not details:
+        return "<p>No run.json beside these results: how they were run is not recorded.</p>"
+    blocks = []
+    for d in details:
+        sessions = d.get("sessions") or []
+        command = sessions[-1].get("command") if sessions else None
+        ended = [s.get("ended") for s in sessions if s.get("ended")]
+        versions = d.get("versions") or {}
+        rows = [
+            ("folder", f"<code>{_e(d.get('folder', ''))}</code>"),
+            ("command", f"<code>{_e(' '.join(command))}</code>" if command else "-"),
+            ("date", _e(f"started {d.get('created', '?')}" + (f", last session ended {ended[-1]}" if ended else ""))),
+            ("planners", _e(", ".join(d.get("planners") or []))),
+            ("model", _e(d.get("model") or "none (no LLM planner)")),
+            ("budget", _e(d.get("budget", "-")) + " world-model queries, accounting " + _e(d.get("accounting", "-"))),
+            ("seeds", _e(", ".join(map(str, d.get("seeds") or [])))),
+            ("decision limit", _e(d.get("max_steps", "-"))),
+            ("planner options", _e(json.dumps(d.get("planner_options") or {}, sort_keys=True))),
+            ("runs", _e(d.get("runs", "-"))),
+            ("versions", _e(", ".join(f"{k} {v}" for k, v in sorted(versions.items())))),
+        ]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        blocks.append(f'<table class="details">{body}</table>')
+    return "".join(blocks)
+
+
+def results_table(rows: list[Row], reference: bool) -> str:
+    from qplan.bench.report import _with_budget, as_lists, columns
+
+    cols = columns(_with_budget(rows))
+    names = [name for name, _, _ in cols]
+    head = "".join(f'<th class="{"l" if n in LEFT else ""}" title="{_e(m)}">{_e(t)}</th>' for n, t, m in cols)
+    values = as_lists(rows, reference)
+    out = []
+    for index, row_values in enumerate(values):
+        paper = index >= len(rows)
+        if paper and index == len(rows):
+            out.append(f'<tr class="sep"><td colspan="{len(cols)}">The paper\'s published figures '
+                       "(GPT-4-turbo; success within 20 WMQ)</td></tr>")
+        cells = "".join(f'<td class="{"l" if n in LEFT else ""}">{_e(v)}</td>' for n, v in zip(names, row_values,
+                                                                                              strict=True))
+        out.append(f'<tr class="{"paper" if paper else "run"}">{cells}</tr>')
+    return f"<table class=\"results\"><thead><tr>{head}</tr></thead><tbody>{''.join(out)}</tbody></table>"
+
+
+def column_key(rows: list[Row]) -> str:
+    from qplan.bench.report import _with_budget, columns
+
+    items = "".join(f"<dt>{_e(t)}</dt><dd>{_e(m)}</dd>" for _, t, m in columns(_with_budget(rows)))
+    return f'<dl class="key">{items}</dl>'
+
+
+def figures(images: list[Path]) -> str:
+    from qplan.bench.plots import figure_caption
+
+    out = []
+    for path in images:
+        if path.suffix != ".png":
+            continue
+        data = base64.b64encode(path.read_bytes()).decode()
+        caption = figure_caption(path.stem)
+        out.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}">'
+                   f"<figcaption>{_e(caption)}</figcaption></figure>")
+    return "".join(out)
+
+
+def page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
+         details: list[dict] | None = None) -> str:
+    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{_e(title)}</title>"
+            f"<style>{STYLE}</style></head><body><h1>{_e(title)}</h1>"
+            f"<h2>How these runs were made</h2>{details_section(details or [])}"
+            "<h2>Results</h2><p>Success means the goal was reached within the WMQ budget. "
+            "One row per domain, planner and model" + (" and budget" if len({r.budget for r in rows}) > 1 else "")
+            + ("; the shaded rows below the bar are the paper's figures, not runs of yours." if reference else ".")
+            + f"</p>{results_table(rows, reference)}<h3>Columns</h3>{column_key(rows)}"
+            f"<h2>Figures</h2>{figures(images) or '<p>No figures were drawn.</p>'}</body></html>\n")
