@@ -12,26 +12,35 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local]'
+	# Headless Chromium renders the HTML report in a test (it skips, saying so, without it).
+	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium) || \
+	  echo "chromium not installed: the HTML screenshot test will be skipped"
 	touch $(STAMP)
 
 test: install
 	$(BIN)/python -m pytest -q
 
-# The main job, offline: bench three shipped problems with the bundled local model (Boomerang,
-# ToI-DFS) and the classical default, then report tables, figures and an HTML page. The 270M
-# local model plans poorly: the point is the pipeline, the counts and the traces. Rerunning
-# resumes (nothing left to run) and answers from the demo's own LLM cache.
-DEMO_PROBLEMS := domains/blocksworld/problems/p001.pddl domains/grippers/problems/p001.pddl \
-	domains/logistics/problems/p001.pddl
+# The main job, offline, about 2-3 minutes on an idle 2-core machine (docs/benchmarks.md):
+# 1. the bundled local model with Boomerang and ToI-DFS on two shipped problems (a few
+#    decisions each: the 270M model plans poorly; the point is the pipeline, counts, traces);
+# 2. the classical default on the first 29 shipped problems of the paper's three PDDL domains,
+#    whose success within 20 WMQ the report sets beside the paper's figures.
+# Rerunning resumes (nothing left to run) and answers from the demo's own LLM cache.
+DEMO_LOCAL := domains/blocksworld/problems/p001.pddl domains/grippers/problems/p001.pddl
+DEMO_CLASSICAL := $(foreach d,blocksworld grippers logistics,$(wildcard domains/$(d)/problems/p00[1-9].pddl \
+	domains/$(d)/problems/p01?.pddl domains/$(d)/problems/p02?.pddl))
 DEMO_OUT := demo-out
+PAPER_RUNS := $(wildcard ../shared/paper_runs)
 demo: export QPLAN_HOME = $(CURDIR)/$(DEMO_OUT)/home
 demo: install
-	$(BIN)/qplan bench $(DEMO_PROBLEMS) --planner boomerang,toi-dfs,classical --model local/gemma3-270m \
-	  --budget 20 --max-steps 3 -o max_tokens=200 -o format_retries=1 --out $(DEMO_OUT)/run
-	$(BIN)/qplan report $(DEMO_OUT)/run --format markdown --reference paper \
-	  --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
+	$(BIN)/qplan bench $(DEMO_LOCAL) --planner boomerang,toi-dfs --model local/gemma3-270m \
+	  --budget 20 --max-steps 2 --out $(DEMO_OUT)/local
+	$(BIN)/qplan bench $(DEMO_CLASSICAL) --planner classical --budget 20 --jobs 2 --out $(DEMO_OUT)/classical
+	$(BIN)/qplan report $(DEMO_OUT)/local $(DEMO_OUT)/classical --reference paper \
+	  $(if $(PAPER_RUNS),--paper-runs $(PAPER_RUNS)) --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
 	$(BIN)/qplan llm stats
-	@echo "results, traces, figures and report.html in $(DEMO_OUT)/"
+	@echo "results, traces, figures and report.html in $(DEMO_OUT)/; replay a run with"
+	@echo "  $(BIN)/qplan replay $(DEMO_OUT)/local/traces/<file>.json --rerun"
 
 bench: install
 	cd benchmarks && ../$(BIN)/python help_time.py

@@ -44,6 +44,9 @@ def _pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # Text stays text in the SVG files: editable for a paper, searchable in tests.
+    matplotlib.rcParams["svg.fonttype"] = "none"
+
     return plt
 
 

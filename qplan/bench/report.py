@@ -157,11 +157,11 @@ def rich_table(rows: list[Row], reference: bool = False, width: int | None = Non
         for name in names:
             cells = [titles[name], *(line for b in body for line in b[name].split("\n"))]
             total += max(len(_short_title(titles[name], name)), *(len(c) for c in cells[1:]), 1) + 2
-        return total + 1
+        return total - 2 + len(names) - 1  # no outer padding or edges; one separator between columns
 
     while width and len(chosen) > ESSENTIAL and measure(chosen) > width:
         chosen.pop()
-    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title="qplan report", show_lines=False)
+    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False, title="qplan report", show_lines=False)
     for name in chosen:
         table.add_column(_short_title(titles[name], name), justify="left" if name in ("domain", "planner") else "right",
                          no_wrap=True, overflow="fold")
