@@ -32,6 +32,11 @@ def summary(rows):
 
 
 def main() -> None:
+    import os
+    import tempfile
+
+    # The replayed calls go to a throwaway cache and log, not the user's own ~/.local/share/qplan.
+    os.environ["QPLAN_HOME"] = tempfile.mkdtemp(prefix="qplan-paper-replay-")
     transcripts = SHARED / "paper_runs" / "boomerang_blocksworld_transcripts.jsonl"
     if not transcripts.is_file():
         sys.exit(f"skipped: {transcripts} is absent")
