@@ -34,7 +34,7 @@ PAPER_RUNS := $(wildcard ../shared/paper_runs)
 demo: export QPLAN_HOME = $(CURDIR)/$(DEMO_OUT)/home
 demo: install
 	$(BIN)/qplan bench $(DEMO_LOCAL) --planner boomerang,toi-dfs --model local/gemma3-270m \
-	  --budget 20 --max-steps 2 --out $(DEMO_OUT)/local
+	  --budget 20 --max-steps 2 -o format_retries=0 --out $(DEMO_OUT)/local
 	$(BIN)/qplan bench $(DEMO_CLASSICAL) --planner classical --budget 20 --jobs 2 --out $(DEMO_OUT)/classical
 	$(BIN)/qplan report $(DEMO_OUT)/local $(DEMO_OUT)/classical --reference paper \
 	  $(if $(PAPER_RUNS),--paper-runs $(PAPER_RUNS)) --plots $(DEMO_OUT)/plots --html $(DEMO_OUT)/report.html
@@ -51,6 +51,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python cooking_sim.py
 	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
+	cd benchmarks && ../$(BIN)/python readme_local_example.py --demo
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks

@@ -9,7 +9,6 @@ from typing import Annotated
 
 import typer
 
-from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 
 

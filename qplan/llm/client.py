@@ -19,7 +19,13 @@ from dataclasses import dataclass
 
 from pydantic import BaseModel
 
-from qplan.core.errors import CacheMissError, ContextExhaustedError, LLMAuthError, LLMError, UsageError
+from qplan.core.errors import (
+    CacheMissError,
+    ContextExhaustedError,
+    LLMAuthError,
+    LLMError,
+    UsageError,
+)
 from qplan.llm.context import looks_like_overflow
 from qplan.llm.retry import looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact

@@ -5,12 +5,18 @@ from __future__ import annotations
 import random
 import time
 import uuid
-from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import qplan
-from qplan.core.errors import BudgetExhausted, ContextExhaustedError, LLMAuthError, QplanError, UsageError
+from qplan.core.errors import (
+    BudgetExhausted,
+    ContextExhaustedError,
+    LLMAuthError,
+    QplanError,
+    UsageError,
+)
 from qplan.core.oracle import BudgetedOracle, plan_reaches_goal
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
 from qplan.domains.load import LoadedProblem
