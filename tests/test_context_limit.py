@@ -76,3 +76,10 @@ def test_fit_keeps_the_task_and_drops_the_oldest_pairs():
 def test_local_models_get_short_defaults_and_the_user_wins():
     assert planner_defaults("local/gemma3-270m")["max_tokens"] <= 128
     assert planner_defaults("openai/gpt-4o") == {}
+
+
+def test_a_provider_error_message_carries_no_traceback(tmp_path):
+    broken = RuntimeError('weights damaged\nTraceback (most recent call last):\n  File "x.py", line 1')
+    result, _, model = run(tmp_path, "boomerang", broken, broken, broken, broken, default=WRONG)
+    assert result.status == "error" and "weights damaged" in result.error
+    assert "Traceback" not in result.error and 'File "x.py"' not in result.error

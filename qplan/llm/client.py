@@ -254,7 +254,8 @@ class LLMClient:
         inner = own_error(exc)
         if inner is not None:
             return redact(str(inner))
-        text = " ".join(str(exc).split())
+        # litellm appends the provider's traceback to some messages: the first line says it all.
+        text = " ".join(str(exc).split("Traceback (most recent call last)")[0].split())
         name = type(exc).__name__
         for prefix in ("litellm.", f"{name}: ", "litellm.", f"{name}: "):
             text = text.removeprefix(prefix)
