@@ -239,3 +239,10 @@ def test_html_report_renders_with_its_figures_in_headless_chromium(tmp_path):
 
     bare.write_text(html_page(table(MIXED), [], True))
     assert _pixels_like(_screenshot(browser, bare, tmp_path / "bare.png"), look("boomerang").colour) < 20
+
+
+def test_all_solved_and_none_solved_groups_plot(tmp_path):
+    # Wilson bounds at 0 % and 100 % used to come out a hair past the rate and break error bars.
+    rows = many("classical", "blocksworld", 7, 0) + many("boomerang", "blocksworld", 0, 7, model="m", calls=1)
+    paths = plots.write_plots(rows, tmp_path, reference=True)
+    assert any(p.name == "blocksworld-success-by-length.png" for p in paths)

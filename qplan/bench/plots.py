@@ -185,8 +185,9 @@ def _by_length(plt, out, slug, domain, groups) -> list[Path]:
         xs = [n + offset for n, _, _ in points]
         ys = [s for _, s, _ in points]
         bounds = [wilson(round(s * k), k) for _, s, k in points]
-        errors = [[y - lo for y, (lo, _) in zip(ys, bounds, strict=True)],
-                  [hi - y for y, (_, hi) in zip(ys, bounds, strict=True)]]
+        # Clamped: at 0 % and 100 % rounding can put a bound a hair past the rate itself.
+        errors = [[max(0.0, y - lo) for y, (lo, _) in zip(ys, bounds, strict=True)],
+                  [max(0.0, hi - y) for y, (_, hi) in zip(ys, bounds, strict=True)]]
         ax.errorbar(xs, ys, yerr=errors, color=style.colour, marker=style.marker, linestyle=line_style(index),
                     capsize=3, label=_label(planner, model, len(group)))
         lengths.update(n for n, _, _ in points)
