@@ -243,6 +243,8 @@ def test_html_report_renders_with_its_figures_in_headless_chromium(tmp_path):
 
 def test_all_solved_and_none_solved_groups_plot(tmp_path):
     # Wilson bounds at 0 % and 100 % used to come out a hair past the rate and break error bars.
-    rows = many("classical", "blocksworld", 7, 0) + many("boomerang", "blocksworld", 0, 7, model="m", calls=1)
+    # 6 of 6 gives an upper bound of 0.9999999999999999 (the demo's blocksworld classical runs of length 4).
+    rows = [result("classical", f"p{i}", True, 5, optimal=4) for i in range(6)]
+    rows += many("boomerang", "blocksworld", 0, 7, model="m", calls=1)
     paths = plots.write_plots(rows, tmp_path, reference=True)
     assert any(p.name == "blocksworld-success-by-length.png" for p in paths)
