@@ -106,7 +106,9 @@ def _success_vs_budget(plt, out, slug, domain, groups, reference, recorded) -> l
                     label=label + " *")
             continue
         curve = success_curve(group, max_budget=top)
-        xs, ys = [0] + [b for b, _ in curve], [0.0] + [s for _, s in curve]
+        # One more point half a query on, so the level at the last budget shows as a step too.
+        xs = [0] + [b for b, _ in curve] + [top + 0.5]
+        ys = [0.0] + [s for _, s in curve] + [curve[-1][1] if curve else 0.0]
         width = max(1.2, 3.0 - 0.6 * index)  # the first curves wider, so an equal later one shows on top
         ax.step(xs, ys, where="post", color=style.colour, linestyle=line_style(index), linewidth=width,
                 label=label, alpha=0.9)
