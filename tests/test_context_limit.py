@@ -83,3 +83,11 @@ def test_a_provider_error_message_carries_no_traceback(tmp_path):
     result, _, model = run(tmp_path, "boomerang", broken, broken, broken, broken, default=WRONG)
     assert result.status == "error" and "weights damaged" in result.error
     assert "Traceback" not in result.error and 'File "x.py"' not in result.error
+
+
+def test_hosted_windows_come_from_litellms_table_offline():
+    from qplan.llm.context import context_window, token_counter
+
+    assert context_window("openai/gpt-4o") == 128000  # litellm's bundled model table, no network
+    assert context_window("openai/some-server-model") is None  # unknown: never trimmed
+    assert 3 <= token_counter("openai/gpt-4o")([{"role": "user", "content": "hello there"}]) <= 12
