@@ -6,6 +6,7 @@ import time
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import qplan
 from qplan.core.digest import problem_digest
@@ -31,6 +32,7 @@ class RunOptions:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    api_key: str | None = None  # never written to a trace or a result
     # The order of offered actions: "sorted", "recorded" (from the replay/ model's transcripts),
     # "recorded:<transcripts.jsonl>", or a qplan.core.order.ActionOrder.
     action_order: object = "sorted"
@@ -121,7 +123,13 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     """
     options = options or RunOptions()
     spec = registry.spec(planner_name)
-    planner = spec.create(options.planner_options)
+    planner_options = dict(options.planner_options)
+    if spec.needs_model:
+        from qplan.llm.context import planner_defaults
+
+        # Model-specific defaults (short replies for local/ models); the user's options win.
+        planner_options = {**planner_defaults(options.model), **planner_options}
+    planner = spec.create(planner_options)
     reason = planner.cannot_run(problem.kind, options.model, problem.key)
     if reason:
         raise UsageError(reason)
@@ -140,10 +148,12 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     if planner.needs_model:
         from qplan.llm.client import LLMClient, LLMSettings
 
-        settings = LLMSettings(cache=options.cache, api_base=options.api_base, deadline=deadline)
+        settings = LLMSettings(cache=options.cache, api_base=options.api_base, api_key=options.api_key,
+                               deadline=deadline)
         if options.timeout_s is not None:
             settings.timeout_s = options.timeout_s
         llm = LLMClient(settings, store=options.llm_store, run_id=run_id)
+        trace.config["cache_path"] = str(Path(llm.store.path).resolve())
     task = PlanningTask(problem=problem.info(), oracle=oracle, seed=options.seed, max_steps=options.max_steps,
                         model=model, llm=llm, action_order=action_order, deadline=deadline)
 
@@ -207,6 +217,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         repeated_queries=oracle.repeated_queries,
         qplan_version=qplan.__version__,
         world_model=problem.backend,
+        run_id=run_id,
         problem_sha256=_digest_or_none(problem),
         max_steps=options.max_steps,
         planner_options=dict(options.planner_options),

@@ -38,6 +38,7 @@ class RunSpec:
     model: str | None
     seed: int
     problem_id: str = ""  # digest of the problem and domain files (see qplan.bench.keys)
+    domain: str = ""  # the problem's domain name, for file names and progress lines
 
     @property
     def key(self) -> str:
@@ -50,7 +51,14 @@ class RunSpec:
     def trace_name(self) -> str:
         digest = hashlib.sha256(self.key.encode()).hexdigest()[:10]
         stem = Path(self.problem_path).stem
-        return f"{self.planner.replace(':', '_')}-{stem}-s{self.seed}-{digest}.json"
+        domain = f"{self.domain}-" if self.domain else ""
+        return f"{self.planner.replace(':', '_')}-{domain}{stem}-s{self.seed}-{digest}.json"
+
+    @property
+    def label(self) -> str:
+        """The run as a person reads it: planner, seed, domain and problem."""
+        where = f"{self.domain} {Path(self.problem_path).name}" if self.domain else self.problem_path
+        return f"{self.planner} s{self.seed} {where}"
 
 
 @dataclass
@@ -68,6 +76,7 @@ class BenchConfig:
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
     max_cost: float | None = None
+    api_key: str | None = None  # passed to the runs, never written to run.json
     domain: str | None = None
     world: str = "auto"
     command: list[str] = field(default_factory=list)
@@ -149,7 +158,8 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
                 raise UsageError(reason)
             for seed in dict.fromkeys(config.seeds):
                 run = RunSpec(str(path), str(domain) if domain else None, spec.name,
-                              config.model if planner.needs_model else None, seed, problem_id(path, domain))
+                              config.model if planner.needs_model else None, seed, problem_id(path, domain),
+                              loaded.domain_name)
                 if run.key not in seen:  # the same problem named twice is one run
                     seen.add(run.key)
                     runs.append(run)
@@ -174,7 +184,8 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
                          api_base=config["api_base"],
                          planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]),
                          action_order=config.get("action_order", "sorted"),
-                         timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
+                         timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"),
+                         api_key=config.get("api_key"))
     try:
         result, trace = run_planner(problem, spec.planner, options)
     except QplanError as exc:
@@ -187,6 +198,7 @@ def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
                            planner_options=dict(config["planner_options"]), world_model=problem.backend)
         return result.model_dump_json()
     path = Path(trace_dir) / spec.trace_name()
+    result.trace_file = f"{path.parent.name}/{path.name}"
     write_json_atomic(path, trace.model_dump_json() + "\n")
     return result.model_dump_json()
 
@@ -255,29 +267,32 @@ class Bench:
             "problems": c.problems,
             "runs": total,
             "prompt_templates_sha256": templates_hash(),
+            "llm_cache": str(_llm_cache_path()),
             "created": (previous or {}).get("created", self._started),
             "sessions": sessions + [session],
         }
         write_json_atomic(self.out / "run.json", manifest)
 
     def run(self, on_result: Callable[[RunResult, Tally], None] | None = None,
-            on_start: Callable[[Tally], None] | None = None) -> BenchOutcome:
+            on_start: Callable[[Tally], None] | None = None,
+            on_launch: Callable[[RunSpec], None] | None = None) -> BenchOutcome:
         """Hold the run folder (one bench at a time) and treat SIGTERM as Ctrl-C while running."""
+        self._on_launch = on_launch
+        runs = plan_runs(self.config)  # bad input fails before any folder is made
         rundir.prepare(self.out)
         try:
             with rundir.RunDirLock(self.out), signals.terminate_as_interrupt():
-                outcome = self._run(on_result, on_start)
+                outcome = self._run(runs, on_result, on_start)
         except OSError as exc:  # a full disk, a folder made read-only under us
             raise rundir.out_error(self.out, exc) from None
         outcome.signal = signals.last_signal()
         return outcome
 
-    def _run(self, on_result, on_start) -> BenchOutcome:
+    def _run(self, runs: list[RunSpec], on_result, on_start) -> BenchOutcome:
         from qplan.bench.resume import check_settings, finished_keys, is_infrastructure_error
 
         self._started = time.strftime("%Y-%m-%dT%H:%M:%S")
         previous = self.check_manifest()
-        runs = plan_runs(self.config)
         from qplan.domains.pddl.world import import_pddlgym
 
         import_pddlgym()  # here, in the main thread, before any worker (see import_pddlgym)
@@ -319,7 +334,7 @@ class Bench:
 
     def _loop(self, todo: list[RunSpec], tally: Tally, outcome: BenchOutcome, on_result) -> None:
         finished: queue.Queue = queue.Queue()
-        shared = self.shared_config()
+        shared = {**self.shared_config(), "api_key": self.config.api_key}
         traces = str(self.out / "traces")
         jobs = max(1, self.config.jobs)
         pool = None
@@ -339,6 +354,8 @@ class Bench:
                         self._stop.set()
                         break
                     pending.pop(0)
+                    if getattr(self, "_on_launch", None):
+                        self._on_launch(spec)
                     if spec.threaded:
                         in_threads += 1
                         threading.Thread(target=self._thread_run, args=(spec, shared, traces, finished),
@@ -390,6 +407,13 @@ class Bench:
         per_run = tally.cost / priced
         # Runs already in flight will spend too: start another only if all of them fit.
         return tally.cost + per_run * (in_flight + 1) > cap
+
+
+def _llm_cache_path() -> Path:
+    """The cache and call log the runs use (``qplan replay --rerun`` reads it back)."""
+    from qplan.llm.paths import store_path
+
+    return store_path().resolve()
 
 
 def _value(future):

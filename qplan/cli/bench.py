@@ -11,7 +11,8 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
-from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
+from qplan.core.limits import DEFAULT_BUDGET
+from qplan.core.words import count_of
 
 
 def _ints(text: str) -> list[int]:
@@ -38,8 +39,9 @@ def bench(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="Count the runs (and estimate tokens and cost), run nothing.")] = False,
     domain: opt.DomainFile = None,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = DEFAULT_MAX_STEPS,
+    max_steps: opt.MaxSteps = None,
     api_base: opt.ApiBase = None,
+    api_key: opt.ApiKey = None,
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
@@ -63,10 +65,11 @@ def bench(
     opt.choice(world, WORLDS, "world model")
     config = BenchConfig(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
-        model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=max_steps, jobs=jobs,
+        model=model, seeds=_ints(seeds), budget=budget, accounting=accounting, max_steps=opt.max_steps_for(max_steps, model), jobs=jobs,
         cache=cache, api_base=api_base, planner_options=opt.planner_options(option, temperature, render),
-        max_cost=max_cost, domain=str(domain) if domain else None, world=world, command=["qplan", *sys.argv[1:]],
-        action_order=action_order, timeout_s=timeout, deadline_s=deadline, retry_errors=retry_errors)
+        max_cost=max_cost, domain=str(domain) if domain else None, world=world, command=_command(),
+        action_order=action_order, timeout_s=timeout, deadline_s=deadline, retry_errors=retry_errors,
+        api_key=api_key)
     if dry_run:
         _dry_run(config, plan_runs(config))
         return
@@ -74,15 +77,20 @@ def bench(
 
     progress = BenchProgress()
     with progress:
-        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start)
+        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start, on_launch=progress.launch)
     tally = outcome.tally
-    summary = (f"{tally.done} runs finished ({tally.skipped} already done), {tally.successes} successes, "
-               f"mean WMQ {tally.mean_wmq:.2f}; results in {outcome.results_path}")
-    print(summary)
+    if tally.done == 0 and tally.skipped == tally.total and not outcome.interrupted:
+        print(f"nothing left to run: all {count_of(tally.total, 'run')} are already in {outcome.results_path}")
+    else:
+        print(f"{count_of(tally.done, 'run')} finished ({tally.skipped} already done), "
+              f"{count_of(tally.successes, 'success', 'successes')}"
+              + (f", mean WMQ {tally.mean_wmq:.2f}" if tally.done else "") + f"; results in {outcome.results_path}")
     if outcome.interrupted:
         what = "terminated" if outcome.signal else "interrupted"
-        raise fail(f"{what}: {tally.done} finished runs kept, runs in flight discarded; "
-                   f"rerun the same command to resume", 128 + outcome.signal if outcome.signal else 130)
+        code = 128 + outcome.signal if outcome.signal else 130
+        fail(f"{what}: {count_of(tally.done, 'finished run')} kept, runs in flight discarded; "
+             f"rerun the same command to resume", code)
+        _exit_now(code)
     if outcome.stopped_for_auth:
         raise fail(f"stopped starting runs: {outcome.stopped_for_auth}", 2)
     if outcome.stopped_for_cost:
@@ -91,6 +99,40 @@ def bench(
     if outcome.infrastructure_errors:
         raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, network "
                    "or deadline); rerun the same command to retry them", 1)
+
+
+def _command() -> list[str]:
+    """The command line for run.json, with any --api-key value left out."""
+    out, hide = ["qplan"], False
+    for word in sys.argv[1:]:
+        if hide:
+            out.append("[redacted]")
+            hide = False
+        elif word == "--api-key":
+            out.append(word)
+            hide = True
+        elif word.startswith("--api-key="):
+            out.append("--api-key=[redacted]")
+        else:
+            out.append(word)
+    return out
+
+
+def _exit_now(code: int) -> None:
+    """Leave at once, past the interpreter's shutdown.
+
+    Runs in flight in threads may be inside the local model's C code; tearing the interpreter
+    down under them crashes the process (exit 139) after every result has been written. The
+    results file is fsynced per run and run.json is written, so only the streams need flushing.
+    """
+    import os
+    import threading
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if threading.active_count() > 1:
+        os._exit(code)
+    raise typer.Exit(code)
 
 
 def _dry_run(config, runs) -> None:

@@ -20,7 +20,8 @@ def replay(
     step: Annotated[bool, typer.Option("--step", help="Wait for a key after each event (q quits).")] = False,
     full: Annotated[bool, typer.Option("--full", help="Show every message of each LLM call, not only the last.")] = False,
     rerun: Annotated[bool, typer.Option("--rerun", help="Run it again with --cache only and check it reproduces exactly.")] = False,
-    json_out: opt.Json = False,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the events as JSON lines (with --rerun: one JSON "
+                                           "object with the check).")] = False,
     graph: Annotated[Path | None, typer.Option("--graph", help="Draw the explored state graph into FILE.svg, .png or .dot.")] = None,
     graph_limit: Annotated[int, typer.Option("--graph-limit", min=1, help="Most states drawn; bigger graphs keep the plan path and its neighbourhood.")] = 40,
     planner: Annotated[str | None, typer.Option(
@@ -32,6 +33,10 @@ def replay(
     problems: Annotated[Path | None, typer.Option(
         "--problems", help="Transcripts: folder the problem paths are relative to "
         "(default: ../planbench/blocksworld beside the transcripts' folder).")] = None,
+    cache: Annotated[Path | None, typer.Option("--cache", help="With --rerun: the LLM cache file (llm.sqlite3) to "
+                                               "answer from (default: the one the run recorded).")] = None,
+    home: Annotated[Path | None, typer.Option("--home", help="With --rerun: a QPLAN_HOME folder whose cache to use "
+                                              "(e.g. demo-out/home).")] = None,
 ) -> None:
     """Re-render a run: queries, answers, LLM prompts and replies, feedback.
 
@@ -61,7 +66,7 @@ def replay(
         typer.echo(f"qplan: {message}" if message else f"wrote {written.path}", err=True)
         return
     if rerun:
-        check = rerun_trace(trace, trace_file)
+        check = rerun_trace(trace, trace_file, cache=cache, home=home)
         if json_out:
             print(json.dumps({"reproduced": check.reproduced, "differences": check.differences,
                               "result": check.result.model_dump()}))

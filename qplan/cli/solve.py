@@ -11,7 +11,7 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
-from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
+from qplan.core.limits import DEFAULT_BUDGET
 
 
 @clean_exit
@@ -22,10 +22,11 @@ def solve(
     budget: opt.Budget = DEFAULT_BUDGET,
     seed: opt.Seed = 0,
     accounting: opt.Accounting = "unique",
-    max_steps: opt.MaxSteps = DEFAULT_MAX_STEPS,
+    max_steps: opt.MaxSteps = None,
     model: opt.Model = None,
     cache: opt.Cache = "on",
     api_base: opt.ApiBase = None,
+    api_key: opt.ApiKey = None,
     temperature: opt.Temperature = None,
     render: opt.Render = None,
     option: opt.PlannerOption = None,
@@ -65,8 +66,9 @@ def solve(
     if not json_out and console.is_terminal:
         console.print(f"{problem} with {planner}", highlight=False, markup=False)
         live = LiveTrace(console, budget)
-    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting, max_steps=max_steps, model=model,
-                             cache=cache, api_base=api_base, planner_options=planner_options,
+    run_options = RunOptions(budget=budget, seed=seed, accounting=accounting,
+                             max_steps=opt.max_steps_for(max_steps, model), model=model,
+                             cache=cache, api_base=api_base, api_key=api_key, planner_options=planner_options,
                              action_order=action_order, timeout_s=timeout, deadline_s=deadline)
     result, run_trace = run_planner(loaded, planner, run_options, listener=live)
 

@@ -81,3 +81,11 @@ class TranscriptError(LLMError):
 
 class DeadlineExceeded(QplanError):
     """A run passed its wall-clock deadline (``--deadline``); it ends as an infrastructure error."""
+
+
+class ContextExhaustedError(LLMError):
+    """A request does not fit the model's context window even after trimming old turns.
+
+    Retrying the same request cannot succeed, so it never is; the run ends with status
+    ``context_exhausted``.
+    """

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from qplan.core.limits import DEFAULT_BUDGET
 
-Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "error"]
+Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "context_exhausted", "error"]
 
 
 class Record(BaseModel):
@@ -163,6 +163,8 @@ class RunResult(Record):
     max_steps: int | None = None
     planner_options: dict[str, object] | None = None
     world_model: str | None = None  # pddlgym, sas (Fast Downward's grounding) or cooking
+    run_id: str | None = None  # the trace's run id and the call log's run id
+    trace_file: str | None = None  # the trace, relative to the run folder (bench) or as written
 
     @property
     def optimal(self) -> bool:

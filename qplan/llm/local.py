@@ -12,7 +12,7 @@ import atexit
 import threading
 from pathlib import Path
 
-from qplan.core.errors import MissingDependencyError, UsageError
+from qplan.core.errors import ContextExhaustedError, MissingDependencyError, UsageError
 from qplan.llm.paths import model_cache
 
 BUNDLED = "gemma3-270m"
@@ -67,8 +67,30 @@ def _silence_llama_cpp(llama_cpp) -> None:
         llama_cpp.llama_log_set(quiet, ctypes.c_void_p(0))
 
 
+def default_threads() -> int:
+    """Threads for llama.cpp: ``$QPLAN_LOCAL_THREADS``, else 2, or 1 on a machine already busier
+    than its cores. llama.cpp's threads spin while they wait for each other; on an oversubscribed
+    machine two of them did the same call with 3-4 times the CPU time of one (measured, 2 cores)."""
+    import os
+
+    explicit = os.environ.get("QPLAN_LOCAL_THREADS")
+    if explicit and explicit.isdigit() and int(explicit) > 0:
+        return int(explicit)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    try:
+        busy = os.getloadavg()[0] >= cores
+    except OSError:
+        busy = False
+    return 1 if busy or cores < 2 else 2
+
+
+# The bundled model's context window. 2,048 tokens hold a Blocksworld conversation of several
+# decisions; a longer window only makes each call slower (qplan.llm.context trims to fit).
+DEFAULT_N_CTX = 2048
+
+
 class LocalModel:
-    def __init__(self, path: Path, n_ctx: int = 4096, threads: int = 2):
+    def __init__(self, path: Path, n_ctx: int = DEFAULT_N_CTX, threads: int | None = None):
         try:
             import llama_cpp
             from llama_cpp import Llama
@@ -76,25 +98,50 @@ class LocalModel:
             raise MissingDependencyError(INSTALL_HINT) from exc
         _silence_llama_cpp(llama_cpp)
         self.path = path
-        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads, verbose=False)
+        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads or default_threads(),
+                            verbose=False)
+        self.n_ctx = int(self._llama.n_ctx())
         self._lock = threading.Lock()
         atexit.register(self.close)
+
+    def count_tokens(self, messages: list[dict]) -> int:
+        """Prompt tokens of ``messages`` laid out as this model sees them."""
+        prompt = few_shot_prompt(messages)
+        with self._lock:
+            return len(self._llama.tokenize(prompt.encode("utf-8"), add_bos=True))
 
     def complete(self, messages: list[dict], temperature: float, max_tokens: int | None,
                  stop: list[str] | None, seed: int | None) -> tuple[str, int, int]:
         prompt = few_shot_prompt(messages)
         with self._lock:
-            out = self._llama.create_completion(
-                prompt, max_tokens=max_tokens or 256, temperature=temperature,
-                stop=_STOP + list(stop or []), seed=seed if seed is not None else 0)
+            if self._llama is None:
+                raise UsageError("the local model is shutting down")
+            try:
+                out = self._llama.create_completion(
+                    prompt, max_tokens=max_tokens or 256, temperature=temperature,
+                    stop=_STOP + list(stop or []), seed=seed if seed is not None else 0)
+            except ValueError as exc:
+                # llama.cpp: "Requested tokens (4108) exceed context window of 4096".
+                if "context window" in str(exc):
+                    raise ContextExhaustedError(f"local model {self.path.name}: {exc}") from None
+                raise
         usage = out.get("usage", {})
         return out["choices"][0]["text"].strip(), int(usage.get("prompt_tokens", 0)), int(usage.get("completion_tokens", 0))
 
     def close(self) -> None:
-        # llama.cpp's destructor raises at interpreter shutdown; close explicitly first.
-        llama, self._llama = getattr(self, "_llama", None), None
-        if llama is not None:
-            llama.close()
+        # llama.cpp's destructor raises at interpreter shutdown; close explicitly first. A
+        # decode still running in another thread (an interrupted bench) owns the model: freeing
+        # it under that thread crashes the process, so it is left to the operating system.
+        lock = getattr(self, "_lock", None)
+        if lock is not None and not lock.acquire(timeout=0.5):
+            return
+        try:
+            llama, self._llama = getattr(self, "_llama", None), None
+            if llama is not None:
+                llama.close()
+        finally:
+            if lock is not None:
+                lock.release()
 
 
 def local_model(name: str) -> LocalModel:

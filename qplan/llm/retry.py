@@ -53,7 +53,10 @@ def is_auth_error(exc: BaseException) -> bool:
 
 
 def is_retryable(exc: BaseException) -> bool:
-    if own_error(exc) is not None or looks_like_auth(exc):
+    from qplan.llm.context import looks_like_overflow
+
+    # An overflowing request fails the same way every time, whatever the error type says.
+    if own_error(exc) is not None or looks_like_auth(exc) or looks_like_overflow(str(exc)):
         return False
     names = error_names(exc)
     if names & FINAL_NAMES:

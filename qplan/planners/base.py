@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from qplan.core.errors import BudgetExhausted, UsageError
+from qplan.core.errors import BudgetExhausted, ContextExhaustedError, UsageError
 from qplan.core.limits import DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
@@ -168,6 +168,9 @@ class Planner(ABC):
         except BudgetExhausted as exc:
             outcome = Outcome(status="budget_exhausted", error=str(exc), failure_mode="budget_exhausted",
                               steps=self.progress.step + 1)
+        except ContextExhaustedError as exc:
+            outcome = Outcome(status="context_exhausted", error=str(exc), failure_mode="context_exhausted",
+                              steps=self.progress.step)
         outcome.format_retries = self.progress.format_retries
         return outcome
 

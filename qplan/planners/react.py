@@ -17,6 +17,7 @@ from typing import Literal
 from pydantic import Field
 
 from qplan.core.search import backtrack
+from qplan.core.words import count_of
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, PaperReadingOptions, Unparseable
 from qplan.planners.paper_reading import paper_action
@@ -96,7 +97,7 @@ class ReAct(LLMPlanner):
             visited.add(state)
             feedback = f"Observation: {answer.action} was carried out.\n"
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the goal was not reached within {task.max_steps} decisions")
+                       error=f"the goal was not reached within {count_of(task.max_steps, 'decision')}")
 
     def plan(self, path: list[str], edges, start: Hashable, goal: Hashable) -> list[str]:
         """The actions taken, or (``plan=shortest``) the fewest explored actions from the start."""
@@ -187,7 +188,7 @@ class ReActSelect(LLMPlanner):
                 return Outcome(status="solved", plan=shortest_path(edges, start, child), steps=step + 1)
             feedback = f"Observation: from state {sid}, {answer.action} led to state {number}.\n"
         return Outcome(status="step_limit", steps=task.max_steps, failure_mode="step_limit",
-                       error=f"the goal was not reached within {task.max_steps} decisions")
+                       error=f"the goal was not reached within {count_of(task.max_steps, 'decision')}")
 
     def _choice(self, text: str) -> tuple[int, str]:
         sid = parse_state_id(text)

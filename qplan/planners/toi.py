@@ -19,6 +19,7 @@ from typing import Literal
 
 from pydantic import Field
 
+from qplan.core.words import count_of
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMPlanner, PaperReadingOptions, Unparseable
 from qplan.planners.paper_reading import paper_actions, paper_rating
@@ -222,7 +223,7 @@ class TreeOfInteraction(LLMPlanner):
 
     def out_of_steps(self) -> Outcome:
         return Outcome(status="step_limit", steps=self.task.max_steps, failure_mode="step_limit",
-                       error=f"the search did not reach the goal within {self.task.max_steps} iterations")
+                       error=f"the search did not reach the goal within {count_of(self.task.max_steps, 'iteration')}")
 
 
 class ToIBFS(TreeOfInteraction):
