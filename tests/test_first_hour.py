@@ -96,10 +96,7 @@ def test_replay_finds_the_cache_the_run_recorded(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_replay_of_a_demo_trace_with_the_local_model(tmp_path):
-    from qplan.llm.local import available
-
-    if not available():
-        pytest.skip("llama-cpp-python is not installed (the 'local' extra)")
+    pytest.importorskip("llama_cpp", reason="llama-cpp-python is not installed (the 'local' extra)")
     home = tmp_path / "demo-out" / "home"
     env = {**os.environ, "PYTHONPATH": str(ROOT), "QPLAN_HOME": str(home)}
     run = tmp_path / "demo-out" / "local"

@@ -160,7 +160,7 @@ def test_duplicated_input_is_collapsed_before_running(tmp_path, monkeypatch):
     # The same problems by relative path from elsewhere: nothing to run again.
     monkeypatch.chdir(folder)
     again = cli("bench", "p001.pddl", "./p002.pddl", "--planner", "bfs", "--seeds", "1", "--out", out)
-    assert again.exit_code == 0 and "0 runs finished (2 already done)" in again.stdout
+    assert again.exit_code == 0 and "nothing left to run: all 2 runs are already in" in again.stdout
     one_per_run(out, 2)
     report = json.loads(cli("report", out, out, "--format", "json").stdout)
     assert [r["runs"] for r in report["rows"]] == [2]
@@ -201,7 +201,7 @@ def test_runs_that_failed_on_the_server_are_retried_on_resume(tmp_path, secret_e
         assert {r.failure_mode for r in rows(out)} <= {"infrastructure", "deadline"}
         server.mode = "ok"
         skipped = cli(*args, "--api-base", server.url, "--no-retry-errors")
-        assert skipped.exit_code == 0 and "0 runs finished (2 already done)" in skipped.stdout
+        assert skipped.exit_code == 0 and "nothing left to run: all 2 runs are already in" in skipped.stdout
         retried = cli(*args, "--api-base", server.url)
         assert retried.exit_code == 0 and "2 runs finished (0 already done)" in retried.stdout
     assert len(rows(out)) == 4  # the error rows stay; the later row of each run counts
@@ -218,7 +218,7 @@ def test_planning_outcomes_are_not_rerun(tmp_path, secret_env):
         assert cli(*args).exit_code == 0
         before = server.requests
         again = cli(*args)
-        assert again.exit_code == 0 and "0 runs finished (2 already done)" in again.stdout
+        assert again.exit_code == 0 and "nothing left to run: all 2 runs are already in" in again.stdout
         assert server.requests == before
 
 
@@ -553,7 +553,7 @@ def test_a_last_line_complete_but_for_its_newline_is_kept(tmp_path):
     path = out / "results.jsonl"
     path.write_text(path.read_text().rstrip("\n"))
     again = cli(*args)
-    assert again.exit_code == 0 and "0 runs finished (2 already done)" in again.stdout
+    assert again.exit_code == 0 and "nothing left to run: all 2 runs are already in" in again.stdout
     assert path.read_text().endswith("\n")
     one_per_run(out, 2)
 

@@ -68,13 +68,10 @@ def slug(text: str) -> str:
 
 
 def trace_of(run_dir: Path, result: RunResult) -> Path | None:
-    """Where qplan bench wrote the trace of ``result`` in ``run_dir``."""
-    from qplan.bench.runner import RunSpec
-
-    if not result.problem_path:
+    """Where qplan bench wrote the trace of ``result`` in ``run_dir`` (each row names its file)."""
+    if not result.trace_file:
         return None
-    spec = RunSpec(result.problem_path, None, result.planner, result.model, result.seed)
-    path = run_dir / "traces" / spec.trace_name()
+    path = run_dir / result.trace_file
     return path if path.is_file() else None
 
 

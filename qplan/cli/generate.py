@@ -26,7 +26,7 @@ def generate(
 
     PDDL domains: optimal plans from Fast Downward A*+LM-cut. Cooking: problem i is task family
     i % 10 with seed SEED + i // 10, distractor stations and items added and objects renamed;
-    optimal plans from A* with an admissible heuristic over the simulator.
+    optimal plans from A* search over the simulator (admissible heuristic, so optimal).
 
     A folder that already holds problems is refused (stale ones would outlive the new
     meta.json) unless --force, which removes them first.

@@ -44,7 +44,7 @@ def replay(
     every problem through the planner with the recorded replies and compare with the recorded
     outcomes (goal, WMQ, nodes, plan); exit 1 when one differs.
     """
-    if trace_file.suffix == ".jsonl":
+    if trace_file.suffix == ".jsonl" and _is_transcripts(trace_file):
         from qplan.cli.replay_runs import replay_recorded
 
         replay_recorded(trace_file, planner, opt.planner_options(option, None, render), action_order, problems,
@@ -90,3 +90,13 @@ def _pause() -> bool:
     if not sys.stdin.isatty():
         return sys.stdin.readline() != ""
     return typer.getchar() not in ("q", "Q", "\x03")
+
+
+def _is_transcripts(path: Path) -> bool:
+    """Whether a .jsonl file holds recorded runs (rows with ``responses``), not bench results."""
+    try:
+        with path.open(encoding="utf-8", errors="replace") as handle:
+            first = next((line for line in handle if line.strip()), "")
+        return "responses" in json.loads(first)
+    except (OSError, ValueError, TypeError):
+        return False

@@ -38,6 +38,10 @@ _UNSUPPORTED = 34  # the search or heuristic cannot handle the task (lmcut and c
 FALLBACK_HEURISTIC = "ff"
 
 
+class TimeLimitReached(PlannerFailure):
+    """Fast Downward stopped at its own time limit (or was killed just after it)."""
+
+
 @dataclass
 class FDResult:
     solved: bool
@@ -98,7 +102,7 @@ def run_fd(domain: str | Path, problem: str | Path, search: str = "astar", heuri
             return FDResult(solved=False, unsolvable=False, plan=[], expanded=0, generated=0, evaluated=seen[0],
                             search_time_s=None, search_config=config, budget_spent=True)
         if code is None or code in _OUT_OF_TIME:
-            raise PlannerFailure(f"Fast Downward ran past its time limit of {limit} s on {problem}")
+            raise TimeLimitReached(f"Fast Downward ran past its time limit of {limit} s on {problem}")
         if code == _UNSUPPORTED and heuristic != FALLBACK_HEURISTIC:
             # The search config actually run is in the result (and so in the trace's note).
             return run_fd(domain, problem, search, FALLBACK_HEURISTIC, timeout_s, max_evaluated)

@@ -39,7 +39,8 @@ def guarded(provider: str, produce):
     except Exception as exc:
         if type(exc).__module__.split(".")[0] in ("litellm", "openai", "httpx"):
             raise  # an API error (a scripted model raising one, say): retried or not by its kind
-        detail = " ".join(str(exc).split())[:160]
+        # Keep the message, not a traceback some providers append to it.
+        detail = " ".join(str(exc).split("Traceback (most recent call last)")[0].split())[:160]
         raise LLMError(f"the {provider} model failed: {type(exc).__name__}: {detail}") from None
     if not isinstance(text, str):
         raise LLMError(f"the {provider} model returned {type(text).__name__}, not text")

@@ -14,7 +14,7 @@ from typing import Literal
 from pydantic import Field
 
 from qplan.core.errors import DeadlineExceeded, PlannerFailure
-from qplan.core.fastdownward import run_fd
+from qplan.core.fastdownward import TimeLimitReached, run_fd
 from qplan.core.records import SearchStats
 from qplan.planners.base import Outcome, Planner, PlannerOptions, PlanningTask
 
@@ -49,10 +49,14 @@ class ClassicalPlanner(Planner):
             # Fast Downward refuses an empty goal; the empty plan solves it with no query.
             return Outcome(status="solved", plan=[], external_wmq=0)
         budget = task.oracle.budget
+        limit = fd_time_limit(task.deadline, self.opts.time_limit)
         try:
             result = run_fd(problem.domain_path, problem.problem_path, self.opts.search, self.opts.heuristic,
-                            timeout_s=fd_time_limit(task.deadline, self.opts.time_limit),
-                            max_evaluated=None if budget is None else budget + 1)
+                            timeout_s=limit, max_evaluated=None if budget is None else budget + 1)
+        except TimeLimitReached:
+            if limit < self.opts.time_limit:  # the run's deadline, not the option, set the limit
+                raise DeadlineExceeded("the run passed its --deadline (Fast Downward was stopped)") from None
+            raise
         except PlannerFailure:
             if task.deadline is not None and time.monotonic() >= task.deadline - 0.5:
                 raise DeadlineExceeded("the run passed its --deadline (Fast Downward was stopped)") from None

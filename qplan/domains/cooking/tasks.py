@@ -163,7 +163,7 @@ def generate_cooking(count: int, seed: int, out: str | Path, progress=None) -> d
         entries[name] = {"family": family, "seed": problem_seed, "optimal_length": len(plan)}
         if progress:
             progress(index + 1, count)
-    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "A* with an admissible heuristic",
+    meta = {"domain": "cooking", "seed": seed, "count": count, "optimal_planner": "A* search (admissible heuristic)",
             "problems": entries}
     (folder / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
     return meta
