@@ -65,6 +65,15 @@ class BenchConfig:
     max_cost: float | None = None
     domain: str | None = None
     command: list[str] = field(default_factory=list)
+    # Where runs execute (qplan.bench.executors); jobs=0 lets the executor choose.
+    executor: str = "local"
+    ray_address: str | None = None
+    ray_runtime_env: dict | None = None
+    retries: int = 3  # Ray's retries of a run whose worker died
+    # Per-provider model-call limits across all workers (qplan.llm.limits).
+    concurrency: int | None = None
+    rpm: int | None = None
+    tpm: int | None = None
 
 
 @dataclass
@@ -104,6 +113,8 @@ class BenchOutcome:
     interrupted: bool = False
     stopped_for_cost: bool = False
     results_path: Path | None = None
+    infra_errors: int = 0  # runs the executor could not bring back (see executors.record_infra_error)
+    timings: list[dict] = field(default_factory=list)  # per remote run: submitted/started/ended/received
 
 
 def plan_runs(config: BenchConfig) -> list[RunSpec]:
@@ -114,7 +125,8 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
     if not specs:
         raise UsageError("no planner given: pass --planner A,B,...")
     needing = [s.name for s in specs if s.needs_model]
-    if needing and not config.model:
+    models = list(dict.fromkeys(m.strip() for m in (config.model or "").split(",") if m.strip()))
+    if needing and not models:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
     runs = []
     for path in problem_files(config.problems):
@@ -124,9 +136,9 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
             if spec.pddl_only and loaded.kind != "pddl":
                 raise UsageError(f"{spec.name} runs Fast Downward, which reads only PDDL; {path} is a "
                                  f"{loaded.kind} task: use bfs or an LLM planner")
-            for seed in config.seeds:
-                runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name,
-                                    config.model if spec.needs_model else None, seed))
+            for model in models if spec.needs_model else [None]:  # --model A,B is a grid dimension
+                for seed in config.seeds:
+                    runs.append(RunSpec(str(path), str(domain) if domain else None, spec.name, model, seed))
     return runs
 
 
@@ -237,7 +249,9 @@ class Bench:
             on_start(tally)
         outcome = BenchOutcome(tally=tally, results_path=self.results.path)
         try:
-            self._loop(todo, tally, outcome, on_result)
+            from qplan.bench import executors
+
+            executors.run(self, todo, tally, outcome, on_result)
         except KeyboardInterrupt:
             outcome.interrupted = True
         finally:

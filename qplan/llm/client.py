@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pydantic import BaseModel
 
 from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, UsageError
+from qplan.llm import limits
 from qplan.llm.retry import looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
@@ -169,13 +170,20 @@ class LLMClient:
                 kwargs[name] = params[name]
         attempts = 0
         started = time.perf_counter()
+
+        def send():
+            nonlocal started
+            with concurrency_limit():
+                started = time.perf_counter()
+                return litellm.completion(**kwargs)
+
+        estimate = limits.estimate_tokens(messages, params["max_tokens"])
         try:
             for attempt in retrying(self.settings.attempts, self.settings.max_wait_s, self._sleep, model):
                 with attempt:
                     attempts += 1
-                    with concurrency_limit():
-                        started = time.perf_counter()
-                        response = litellm.completion(**kwargs)
+                    # The bench's per-provider limits, if any; a 429 there waits without spending an attempt.
+                    response = limits.call(model, estimate, send, self._sleep, limits.tokens_used)
         except Exception as exc:
             message = self._describe(model, exc, attempts)
             self._log_failure(model, messages, params, key, message, attempts)
