@@ -11,7 +11,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,ray]'
 	touch $(STAMP)
 
 test: install
@@ -42,6 +42,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python cooking_sim.py
 	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
 	cd benchmarks && ../$(BIN)/python classical_planbench.py
+	cd benchmarks && ../$(BIN)/python ray_executor.py
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks

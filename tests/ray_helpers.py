@@ -9,7 +9,6 @@ seconds each reply takes.
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from pathlib import Path

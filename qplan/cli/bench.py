@@ -119,7 +119,7 @@ def _runtime_env(text: str | None) -> dict | None:
     if not text:
         return None
     source = text
-    if not text.lstrip().startswith("{"):
+    if not text.lstrip().startswith(("{", "[")):
         path = Path(text)
         if not path.is_file():
             raise UsageError(f"--ray-runtime-env takes JSON text or a JSON file; no file {text}")

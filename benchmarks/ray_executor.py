@@ -1,0 +1,155 @@
+"""`qplan bench --executor local --jobs 2` against `--executor ray` on a local 2-CPU Ray cluster.
+
+The same bench both ways: PlanBench's 600 Blocksworld problems with classical:gbfs-lmcut.
+Prints both wall times and their ratio (the goal: Ray within 1.3x of local on one machine),
+and Ray's scheduling overhead per task, from the time stamps each run brings back:
+
+- latency added: (result back at the driver - task submitted) - (run ended - run started),
+  for tasks that found a CPU free (the driver keeps 2 per CPU in flight; the others queued);
+- worker idle gap: on each worker process, next run started - previous run ended.
+
+The cluster (`ray start --head --block` on 127.0.0.1, 2 CPUs, no dashboard) is started here
+and stopped at the end; starting it is not counted, connecting to it is.
+
+    python benchmarks/ray_executor.py [--limit N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import secrets
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from common import ROOT, planbench_blocksworld
+
+PLANNER = "classical:gbfs-lmcut"
+GOAL = 1.3
+
+
+def _free_ports(count: int) -> list[int]:
+    sockets = [socket.socket() for _ in range(count)]
+    for s in sockets:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in sockets]
+    for s in sockets:
+        s.close()
+    return ports
+
+
+@contextmanager
+def local_cluster(cpus: int = 2):
+    token = secrets.token_hex(32)
+    env = {**os.environ, "RAY_AUTH_TOKEN": token, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
+    temp = Path(tempfile.mkdtemp(prefix="qpb", dir="/tmp"))
+    gcs, client, agent, agent_grpc, env_agent, metrics, dashboard = _free_ports(7)
+    log = (temp / "ray-start.log").open("w")
+    proc = subprocess.Popen(
+        [str(Path(sys.executable).parent / "ray"), "start", "--head", "--block", "--node-ip-address", "127.0.0.1",
+         "--port", str(gcs), "--num-cpus", str(cpus), "--num-gpus", "0", "--include-dashboard=false",
+         "--disable-usage-stats", "--object-store-memory", str(200 * 1024 * 1024), "--temp-dir", str(temp / "r"),
+         "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
+         "--dashboard-agent-listen-port", str(agent), "--dashboard-agent-grpc-port", str(agent_grpc),
+         "--runtime-env-agent-port", str(env_agent), "--metrics-export-port", str(metrics)],
+        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while "Ray runtime started" not in (temp / "ray-start.log").read_text():
+            if proc.poll() is not None or time.time() > deadline:
+                sys.exit(f"ray start failed: {(temp / 'ray-start.log').read_text()[-1500:]}")
+            time.sleep(0.2)
+        os.environ["RAY_AUTH_TOKEN"] = token
+        yield f"127.0.0.1:{gcs}"
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        log.close()
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+def bench(problems: list[Path], out: Path, **options):
+    from qplan.bench.runner import Bench, BenchConfig
+
+    config = BenchConfig(problems=[str(p) for p in problems], planners=[PLANNER], out=out, **options)
+    started = time.perf_counter()
+    outcome = Bench(config).run()
+    wall = time.perf_counter() - started
+    assert outcome.tally.done == len(problems) and not outcome.infra_errors, outcome
+    return wall, outcome
+
+
+def comparable(path: Path) -> list[str]:
+    from qplan.bench.results import iter_results
+
+    rows = []
+    for r in iter_results(path):
+        d = r.model_dump(exclude={"wall_s", "search_stats"})
+        rows.append(json.dumps(d, sort_keys=True))
+    return sorted(rows)
+
+
+def overheads(timings: list[dict], cpus: int) -> tuple[float, float, float]:
+    """(latency added per task, worker idle gap per task, first task's start-up), in seconds."""
+    ordered = sorted(timings, key=lambda t: t["submitted"])
+    added = []
+    busy_until: list[float] = []
+    for t in ordered:
+        # Only tasks submitted while fewer runs than CPUs were still running: the rest queued.
+        busy_until = [end for end in busy_until if end > t["submitted"]]
+        if len(busy_until) < cpus:
+            added.append((t["received"] - t["submitted"]) - (t["ended"] - t["started"]))
+        busy_until.append(t["ended"])
+    gaps = []
+    by_worker: dict[tuple, list[dict]] = {}
+    for t in timings:
+        by_worker.setdefault((t["host"], t["pid"]), []).append(t)
+    for runs in by_worker.values():
+        runs.sort(key=lambda t: t["started"])
+        gaps += [b["started"] - a["ended"] for a, b in zip(runs, runs[1:], strict=False)]
+    startup = min(t["started"] for t in timings) - min(t["submitted"] for t in timings)
+    return statistics.median(added), statistics.median(gaps), startup
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--limit", type=int, default=None, help="only the first N problems")
+    args = parser.parse_args()
+    problems = planbench_blocksworld()[: args.limit]
+    work = Path(tempfile.mkdtemp(prefix="qplan-ray-bench-"))
+    os.environ["QPLAN_HOME"] = str(work / "home")
+    try:
+        local_wall, _ = bench(problems, work / "local", executor="local", jobs=2)
+        print(f"local --jobs 2: {len(problems)} runs of {PLANNER} in {local_wall:.1f} s", flush=True)
+        with local_cluster(cpus=2) as address:
+            ray_wall, outcome = bench(problems, work / "ray", executor="ray", ray_address=address)
+        same = comparable(work / "local" / "results.jsonl") == comparable(work / "ray" / "results.jsonl")
+        added, gap, startup = overheads(outcome.timings, cpus=2)
+        ratio = ray_wall / local_wall
+        print(f"ray (local 2-CPU cluster): {ray_wall:.1f} s; ratio ray/local {ratio:.2f} "
+              f"({'within' if ratio <= GOAL else 'over'} the {GOAL}x goal); same results: {'yes' if same else 'NO'}")
+        print(f"scheduling overhead per task: {added * 1000:.1f} ms added to a task's latency (median), "
+              f"{gap * 1000:.1f} ms worker idle between tasks (median); first task started {startup:.1f} s "
+              f"after the first submission (worker start-up)")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
