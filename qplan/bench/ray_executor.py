@@ -216,7 +216,7 @@ def _store_actor(ray):
                                                                         soft=False)
     except Exception:  # a Ray Client driver has no node of its own; the actor goes to the head
         pass
-    actor = ray.remote(StoreActor).options(**options).remote(str(store_path()))
+    actor = ray.remote(StoreActor).options(**options).remote(str(store_path().resolve()))
     ray.get(actor.where.remote())  # fail now, not in the middle of a run
     return actor
 

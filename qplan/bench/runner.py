@@ -214,7 +214,7 @@ class Bench:
         c = self.config
         sessions = list((previous or {}).get("sessions", []))
         session = {"command": c.command, "started": self._started, "ended": time.strftime("%Y-%m-%dT%H:%M:%S")
-                   if ended else None, "runs_finished": tally.done if tally else 0}
+                   if ended else None, "runs_finished": tally.done if tally else 0, "executor": c.executor}
         manifest = {
             **self.shared_config(),
             "qplan_version": qplan.__version__,

@@ -1,0 +1,55 @@
+"""A remote run needs only what the driver ships: the problem's text, never its path."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+from qplan.bench import executors
+from qplan.bench.runner import Bench, BenchConfig, RunSpec, execute, plan_runs
+from qplan.core.records import RunResult
+from tests.bench_helpers import problem_folder
+from tests.conftest import DOMAINS
+
+
+def _same(one: RunResult, other: RunResult) -> bool:
+    drop = {"wall_s", "search_stats"}
+    return one.model_dump(exclude=drop) == other.model_dump(exclude=drop)
+
+
+def test_a_shipped_run_gives_the_local_result_after_its_files_are_gone(tmp_path):
+    folder = problem_folder(tmp_path, count=2)
+    cooking = tmp_path / "problems" / "cooking"
+    cooking.mkdir()
+    shutil.copyfile(DOMAINS / "cooking" / "problems" / "base_cut-s1.json", cooking / "base_cut-s1.json")
+    config = BenchConfig(problems=[str(folder)], planners=["bfs", "classical"], out=tmp_path / "o")
+    bench = Bench(config)
+    specs = plan_runs(config) + plan_runs(BenchConfig(problems=[str(cooking)], planners=["bfs"], out=tmp_path / "o"))
+    assert {s.problem_path.rsplit(".", 1)[1] for s in specs} == {"pddl", "json"}
+    (tmp_path / "traces").mkdir()
+    local = {s.key: RunResult.model_validate_json(execute(s, bench.shared_config(), str(tmp_path / "traces")))
+             for s in specs}
+    shipped = {s.key: executors.ship(s) for s in specs}
+    shutil.rmtree(tmp_path / "problems")  # the worker side never looks at the driver's files
+    for spec in specs:
+        problem, domain_text = shipped[spec.key]
+        payload = executors.run_shipped(spec, problem, domain_text, bench.shared_config())
+        result = RunResult.model_validate_json(payload["result"])
+        assert _same(result, local[spec.key]), spec
+        assert result.optimal_length == local[spec.key].optimal_length is not None
+        trace = json.loads(payload["trace"])
+        assert trace["config"]["problem_path"] == spec.problem_path
+        assert payload["ended"] >= payload["started"]
+
+
+def test_a_usage_error_inside_a_shipped_run_is_that_runs_error(tmp_path):
+    task = tmp_path / "cooking" / "base_cut-s1.json"
+    task.parent.mkdir()
+    shutil.copyfile(DOMAINS / "cooking" / "problems" / "base_cut-s1.json", task)
+    spec = RunSpec(str(task), None, "classical", None, 0)  # plan_runs would refuse it; a worker must too
+    config = BenchConfig(problems=[str(task)], planners=["bfs"], out=tmp_path / "o")
+    problem, domain_text = executors.ship(spec)
+    payload = executors.run_shipped(spec, problem, domain_text, Bench(config).shared_config())
+    result = RunResult.model_validate_json(payload["result"])
+    assert result.status == "error" and result.problem == "cooking/base_cut-s1.json" and payload["trace"] is None
+    assert "reads only PDDL" in result.error and "qplan-run-" not in result.error  # no worker scratch path
