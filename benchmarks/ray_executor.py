@@ -2,11 +2,9 @@
 
 The same bench both ways: PlanBench's 600 Blocksworld problems with classical:gbfs-lmcut.
 Prints both wall times and their ratio (the goal: Ray within 1.3x of local on one machine),
-and Ray's scheduling overhead per task, from the time stamps each run brings back:
-
-- latency added: (result back at the driver - task submitted) - (run ended - run started),
-  for tasks that found a CPU free (the driver keeps 2 per CPU in flight; the others queued);
-- worker idle gap: on each worker process, next run started - previous run ended.
+and Ray's scheduling overhead per task, from the time stamps each run brings back: on each
+worker process, the gap between a run ending (with another waiting) and the next starting,
+plus the time from a run's end to its result reaching the driver.
 
 The cluster (`ray start --head --block` on 127.0.0.1, 2 CPUs, no dashboard) is started here
 and stopped at the end; starting it is not counted, connecting to it is.
@@ -105,26 +103,21 @@ def comparable(path: Path) -> list[str]:
     return sorted(rows)
 
 
-def overheads(timings: list[dict], cpus: int) -> tuple[float, float, float]:
-    """(latency added per task, worker idle gap per task, first task's start-up), in seconds."""
-    ordered = sorted(timings, key=lambda t: t["submitted"])
-    added = []
-    busy_until: list[float] = []
-    for t in ordered:
-        # Only tasks submitted while fewer runs than CPUs were still running: the rest queued.
-        busy_until = [end for end in busy_until if end > t["submitted"]]
-        if len(busy_until) < cpus:
-            added.append((t["received"] - t["submitted"]) - (t["ended"] - t["started"]))
-        busy_until.append(t["ended"])
-    gaps = []
+def overheads(timings: list[dict]) -> tuple[float, float, float, float]:
+    """Medians, in seconds: from a worker being free (and a run waiting) to the run starting;
+    from a run's end to its result at the driver; the run itself; and the first start-up."""
+    dispatch = []
     by_worker: dict[tuple, list[dict]] = {}
     for t in timings:
         by_worker.setdefault((t["host"], t["pid"]), []).append(t)
     for runs in by_worker.values():
         runs.sort(key=lambda t: t["started"])
-        gaps += [b["started"] - a["ended"] for a, b in zip(runs, runs[1:], strict=False)]
+        for before, after in zip(runs, runs[1:], strict=False):
+            dispatch.append(after["started"] - max(before["ended"], after["submitted"]))
+    back = [t["received"] - t["ended"] for t in timings]
+    run = [t["ended"] - t["started"] for t in timings]
     startup = min(t["started"] for t in timings) - min(t["submitted"] for t in timings)
-    return statistics.median(added), statistics.median(gaps), startup
+    return statistics.median(dispatch), statistics.median(back), statistics.median(run), startup
 
 
 def main() -> None:
@@ -138,15 +131,16 @@ def main() -> None:
         local_wall, _ = bench(problems, work / "local", executor="local", jobs=2)
         print(f"local --jobs 2: {len(problems)} runs of {PLANNER} in {local_wall:.1f} s", flush=True)
         with local_cluster(cpus=2) as address:
-            ray_wall, outcome = bench(problems, work / "ray", executor="ray", ray_address=address)
+            ray_wall, outcome = bench(problems, work / "ray", executor="ray", ray_address=address, jobs=0)
         same = comparable(work / "local" / "results.jsonl") == comparable(work / "ray" / "results.jsonl")
-        added, gap, startup = overheads(outcome.timings, cpus=2)
+        dispatch, back, run, startup = overheads(outcome.timings)
         ratio = ray_wall / local_wall
         print(f"ray (local 2-CPU cluster): {ray_wall:.1f} s; ratio ray/local {ratio:.2f} "
               f"({'within' if ratio <= GOAL else 'over'} the {GOAL}x goal); same results: {'yes' if same else 'NO'}")
-        print(f"scheduling overhead per task: {added * 1000:.1f} ms added to a task's latency (median), "
-              f"{gap * 1000:.1f} ms worker idle between tasks (median); first task started {startup:.1f} s "
-              f"after the first submission (worker start-up)")
+        print(f"scheduling overhead per task (medians): {(dispatch + back) * 1000:.1f} ms = "
+              f"{dispatch * 1000:.1f} ms from a free worker to the next run starting + {back * 1000:.1f} ms from "
+              f"a run's end to its result at the driver; a run itself takes {run * 1000:.0f} ms on the worker; "
+              f"the first run started {startup:.1f} s after the first submission (worker start-up)")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -210,12 +210,10 @@ def _store_actor(ray):
     from qplan.llm.paths import store_path
 
     options: dict = {"num_cpus": 0, "max_restarts": 0}
-    try:
-        # The file is the driver's: the actor must open it where the driver runs.
-        options["scheduling_strategy"] = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(),
-                                                                        soft=False)
-    except Exception:  # a Ray Client driver has no node of its own; the actor goes to the head
-        pass
+    # The file is the driver's: the actor opens it on the driver's node. A Ray Client driver
+    # (ray://) has no node of its own; Ray then names the head node, where the cache will live.
+    node = ray.get_runtime_context().get_node_id()
+    options["scheduling_strategy"] = NodeAffinitySchedulingStrategy(node, soft=False)
     actor = ray.remote(StoreActor).options(**options).remote(str(store_path().resolve()))
     ray.get(actor.where.remote())  # fail now, not in the middle of a run
     return actor

@@ -58,7 +58,7 @@ class BenchConfig:
     budget: int | None = 20
     accounting: str = "unique"
     max_steps: int = 20
-    jobs: int = 1
+    jobs: int = 0  # 0: the executor chooses (1 locally, twice the CPUs on Ray)
     cache: str = "on"
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
