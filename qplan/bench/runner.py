@@ -71,7 +71,7 @@ class BenchConfig:
     budget: int | None = DEFAULT_BUDGET
     accounting: str = "unique"
     max_steps: int = DEFAULT_MAX_STEPS
-    jobs: int = 1
+    jobs: int = 0  # 0: the executor chooses (1 locally, twice the CPUs on Ray)
     cache: str = "on"
     api_base: str | None = None
     planner_options: dict[str, object] = field(default_factory=dict)
@@ -84,6 +84,15 @@ class BenchConfig:
     timeout_s: float | None = None  # per model call
     deadline_s: float | None = None  # per run
     retry_errors: bool = True  # rerun runs whose last row is an infrastructure error
+    # Where runs execute (qplan.bench.executors); jobs=0 lets the executor choose.
+    executor: str = "local"
+    ray_address: str | None = None
+    ray_runtime_env: dict | None = None
+    retries: int = 3  # Ray's retries of a run whose worker died
+    # Per-provider model-call limits across all workers (qplan.llm.limits).
+    concurrency: int | None = None
+    rpm: int | None = None
+    tpm: int | None = None
 
 
 @dataclass
@@ -126,6 +135,8 @@ class BenchOutcome:
     signal: int | None = None  # the signal that interrupted it (None: Ctrl-C or none)
     stopped_for_auth: str | None = None  # the credentials error that made it stop starting runs
     infrastructure_errors: int = 0  # runs of this session that ended in one (retried on resume)
+    infra_errors: int = 0  # runs the executor could not bring back (see executors.record_infra_error)
+    timings: list[dict] = field(default_factory=list)  # per remote run: submitted/started/ended/received
 
 
 def plan_runs(config: BenchConfig) -> list[RunSpec]:
@@ -142,7 +153,8 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
                          f"{', '.join(sorted(known)) or 'none (they take no options)'}")
     planners = {s.name: s.create(planner_options_for(s, config.planner_options)) for s in specs}
     needing = [p.name for p in planners.values() if p.needs_model]
-    if needing and not config.model:
+    models = list(dict.fromkeys(m.strip() for m in (config.model or "").split(",") if m.strip()))
+    if needing and not models:
         raise UsageError(f"{', '.join(needing)} need a model: pass --model (local/gemma3-270m works offline)")
     check_action_order(config.action_order, config.model)
     runs = []
@@ -153,16 +165,16 @@ def plan_runs(config: BenchConfig) -> list[RunSpec]:
         domain = loaded.domain_path  # malformed input is reported now, with its file name
         for spec in specs:
             planner = planners[spec.name]
-            reason = planner.cannot_run(loaded.kind, config.model, str(path))
+            reason = planner.cannot_run(loaded.kind, models[0] if models else None, str(path))
             if reason:
                 raise UsageError(reason)
-            for seed in dict.fromkeys(config.seeds):
-                run = RunSpec(str(path), str(domain) if domain else None, spec.name,
-                              config.model if planner.needs_model else None, seed, problem_id(path, domain),
-                              loaded.domain_name)
-                if run.key not in seen:  # the same problem named twice is one run
-                    seen.add(run.key)
-                    runs.append(run)
+            for model in models if planner.needs_model else [None]:  # --model A,B is a grid dimension
+                for seed in dict.fromkeys(config.seeds):
+                    run = RunSpec(str(path), str(domain) if domain else None, spec.name, model, seed,
+                                  problem_id(path, domain), loaded.domain_name)
+                    if run.key not in seen:  # the same problem named twice is one run
+                        seen.add(run.key)
+                        runs.append(run)
     return runs
 
 
@@ -173,32 +185,47 @@ def planner_options_for(spec: registry.PlannerSpec, options: dict[str, object]) 
     return {k: v for k, v in options.items() if k in own}
 
 
+def run_options(spec: RunSpec, config: dict, store=None):
+    """The options of one run of a bench, from the settings every run shares (any executor)."""
+    from qplan.bench.run import RunOptions
+
+    return RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
+                      max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
+                      api_base=config["api_base"],
+                      planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]),
+                      action_order=config.get("action_order", "sorted"),
+                      timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"),
+                      api_key=config.get("api_key"), llm_store=store)
+
+
+def error_result(spec: RunSpec, key: str, domain: str, world: str | None, config: dict, error: str) -> RunResult:
+    """The result of a run that could not start (a usage error inside it, say a missing local
+    model): that run's error, not the bench's."""
+    return RunResult(problem=key, problem_path=spec.problem_path, domain=domain, planner=spec.planner,
+                     model=spec.model, success=False, status="error", budget=config["budget"], seed=spec.seed,
+                     accounting=config["accounting"], error=error, failure_mode="error",
+                     qplan_version=qplan.__version__, problem_sha256=spec.problem_id or None,
+                     max_steps=config["max_steps"], planner_options=dict(config["planner_options"]),
+                     world_model=world)
+
+
+def trace_file(spec: RunSpec) -> str:
+    """Where a run's trace goes, relative to the run folder (also recorded in its result)."""
+    return f"traces/{spec.trace_name()}"
+
+
 def execute(spec: RunSpec, config: dict, trace_dir: str) -> str:
     """One run in a worker: returns the result as JSON (picklable across processes)."""
-    from qplan.bench.run import RunOptions, run_planner
+    from qplan.bench.run import run_planner
     from qplan.domains.load import load_problem
 
     problem = load_problem(spec.problem_path, spec.domain_path, config.get("world", "auto"))
-    options = RunOptions(budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
-                         max_steps=config["max_steps"], model=spec.model, cache=config["cache"],
-                         api_base=config["api_base"],
-                         planner_options=planner_options_for(registry.spec(spec.planner), config["planner_options"]),
-                         action_order=config.get("action_order", "sorted"),
-                         timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"),
-                         api_key=config.get("api_key"))
     try:
-        result, trace = run_planner(problem, spec.planner, options)
+        result, trace = run_planner(problem, spec.planner, run_options(spec, config))
     except QplanError as exc:
-        # A usage error inside one run (say, a missing local model) is that run's error, not the bench's.
-        result = RunResult(problem=problem.key, problem_path=spec.problem_path, domain=problem.domain_name,
-                           planner=spec.planner, model=spec.model, success=False, status="error",
-                           budget=config["budget"], seed=spec.seed, accounting=config["accounting"],
-                           error=str(exc), failure_mode="error", qplan_version=qplan.__version__,
-                           problem_sha256=spec.problem_id or None, max_steps=config["max_steps"],
-                           planner_options=dict(config["planner_options"]), world_model=problem.backend)
-        return result.model_dump_json()
+        return error_result(spec, problem.key, problem.domain_name, problem.backend, config, str(exc)).model_dump_json()
     path = Path(trace_dir) / spec.trace_name()
-    result.trace_file = f"{path.parent.name}/{path.name}"
+    result.trace_file = trace_file(spec)
     write_json_atomic(path, trace.model_dump_json() + "\n")
     return result.model_dump_json()
 
@@ -256,7 +283,7 @@ class Bench:
         c = self.config
         sessions = list((previous or {}).get("sessions", []))
         session = {"command": c.command, "started": self._started, "ended": time.strftime("%Y-%m-%dT%H:%M:%S")
-                   if ended else None, "runs_finished": tally.done if tally else 0}
+                   if ended else None, "runs_finished": tally.done if tally else 0, "executor": c.executor}
         manifest = {
             **self.shared_config(),
             "qplan_version": qplan.__version__,
@@ -321,7 +348,9 @@ class Bench:
                 on_result(result, tally)
 
         try:
-            self._loop(todo, tally, outcome, on_finished)
+            from qplan.bench import executors
+
+            executors.run(self, todo, tally, outcome, on_finished)
         except KeyboardInterrupt:
             outcome.interrupted = True
         finally:

@@ -27,6 +27,7 @@ from qplan.core.errors import (
     LLMError,
     UsageError,
 )
+from qplan.llm import limits
 from qplan.llm.context import looks_like_overflow
 from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact
@@ -222,14 +223,21 @@ class LLMClient:
             kwargs["api_key"] = api_key
         attempts = 0
         started = time.perf_counter()
+
+        def send():
+            nonlocal started
+            kwargs["timeout"] = self._time_left()  # each attempt gets what is left of the deadline
+            with concurrency_limit():
+                started = time.perf_counter()
+                return litellm.completion(**kwargs)
+
+        estimate = limits.estimate_tokens(messages, params["max_tokens"])
         try:
             for attempt in retrying(self.settings.attempts, self.settings.max_wait_s, self._wait, model):
                 with attempt:
                     attempts += 1
-                    kwargs["timeout"] = self._time_left()
-                    with concurrency_limit():
-                        started = time.perf_counter()
-                        response = litellm.completion(**kwargs)
+                    # The bench's per-provider limits, if any; a 429 there waits without spending an attempt.
+                    response = limits.call(model, estimate, send, self._sleep, limits.tokens_used)
         except Exception as exc:
             message = self._describe(model, exc, attempts)
             self._log_failure(model, messages, params, key, message, attempts)
