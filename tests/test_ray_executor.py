@@ -266,7 +266,8 @@ def test_ctrl_c_through_ray_keeps_finished_runs_and_resumes(tmp_path, driver):
     (driver.control / "latency").unlink()
     resumed = runner.invoke(app, args)
     assert resumed.exit_code == 0, resumed.stderr
-    assert f"{8 - len(kept)} runs finished ({len(kept)} already done)" in resumed.stdout
+    left = 8 - len(kept)
+    assert f"{left} {'run' if left == 1 else 'runs'} finished ({len(kept)} already done)" in resumed.stdout
     found = keys(results)
     assert len(found) == 8 and len(set(found)) == 8 and found[: len(kept)] == kept
 
