@@ -12,15 +12,14 @@ import time
 
 import pytest
 
-from qplan.llm.local import available
 from tests.bench_helpers import problem_folder
 from tests.conftest import ROOT
 
 
 @pytest.mark.slow
 def test_ctrl_c_with_local_model_runs_in_flight_exits_130(tmp_path, qplan_home):
-    if not available():
-        pytest.skip("llama-cpp-python is not installed (the 'local' extra): no local model to interrupt")
+    pytest.importorskip("llama_cpp", reason="llama-cpp-python is not installed (the 'local' extra): "
+                        "no local model to interrupt")
     folder = problem_folder(tmp_path, count=2)
     out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": str(ROOT), "QPLAN_HOME": str(qplan_home)}

@@ -49,6 +49,17 @@ def to_ipc(action: str) -> str:
     return "(" + " ".join((name, *args)) + ")"
 
 
+def pddlgym_form(action: str, type_of: dict[str, str], typed: bool) -> str:
+    """pddlgym's spelling of an action, ``unstack(a:default,b:default)``, as the paper's prompts
+    wrote it: each argument with its type, ``default`` for untyped domains and plain objects."""
+    name, args = split_action(action)
+    spelled = []
+    for arg in args:
+        typ = type_of.get(arg, "object")
+        spelled.append(f"{arg}:{'default' if not typed or typ == 'object' else typ}")
+    return f"{name}({','.join(spelled)})"
+
+
 def atom_text(atom: tuple[str, ...]) -> str:
     """``("on", "a", "b")`` -> ``on(a,b)``; a nullary atom is just its name."""
     return f"{atom[0]}({','.join(atom[1:])})" if len(atom) > 1 else atom[0]

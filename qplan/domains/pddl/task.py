@@ -28,6 +28,17 @@ class Schema:
     delete: tuple[Atom, ...]
 
 
+def is_subtype(types: dict[str, str], child: str, parent: str) -> bool:
+    """Whether ``child`` is ``parent`` or below it in ``types`` (type -> its parent type)."""
+    seen = set()
+    while child not in seen:
+        if child == parent:
+            return True
+        seen.add(child)
+        child = types.get(child, "object")
+    return parent == "object"
+
+
 @dataclass
 class Domain:
     name: str
@@ -39,13 +50,7 @@ class Domain:
     path: str = ""
 
     def is_subtype(self, child: str, parent: str) -> bool:
-        seen = set()
-        while child not in seen:
-            if child == parent:
-                return True
-            seen.add(child)
-            child = self.types.get(child, "object")
-        return parent == "object"
+        return is_subtype(self.types, child, parent)
 
 
 @dataclass

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 
-from qplan.core.actions import atom_text, find_actions, format_action, split_action
+from qplan.core.actions import atom_text, find_actions, format_action, pddlgym_form, split_action
 from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
 from qplan.domains.pddl.task import (
     Atom,
@@ -150,13 +150,7 @@ class PDDLWorld:
         return find_actions(text, self.action_names())
 
     def paper_action_form(self, action: str) -> str:
-        """pddlgym's spelling of an action, ``unstack(a:default,b:default)``, as the paper's prompts used."""
-        name, args = split_action(action)
-        typed = [f"{a}:{self._gym_type(self._objects.get(a, 'object'))}" for a in args]
-        return f"{name}({','.join(typed)})"
-
-    def _gym_type(self, typ: str) -> str:
-        return "default" if not self.domain.typed or typ == "object" else typ
+        return pddlgym_form(action, self._objects, self.domain.typed)
 
     # -- helpers ---------------------------------------------------------------
     @cached_property

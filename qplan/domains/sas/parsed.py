@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from qplan.core.errors import PDDLError
-from qplan.domains.pddl.task import Atom, Domain, Problem
+from qplan.domains.pddl.task import Atom, Domain, Problem, is_subtype
 
 _lock = threading.Lock()
 
@@ -52,13 +52,7 @@ class ParsedTask:
     derived: list[str]  # names of the domain's derived predicates
 
     def is_subtype(self, child: str, parent: str) -> bool:
-        seen = set()
-        while child not in seen:
-            if child == parent:
-                return True
-            seen.add(child)
-            child = self.types.get(child, "object")
-        return parent == "object"
+        return is_subtype(self.types, child, parent)
 
     def goal_literals(self) -> list[tuple[bool, Atom]] | None:
         """The goal as (positive?, atom) pairs when it is a conjunction of literals, else None."""

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 
-from qplan.core.actions import atom_text, find_actions, format_action, split_action
+from qplan.core.actions import atom_text, find_actions, format_action, pddlgym_form, split_action
 from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
 from qplan.domains.generic_render import render_goal
 from qplan.domains.render import Renderer, domain_description
@@ -183,10 +183,7 @@ class SASWorld:
         return find_actions(text, self.action_names())
 
     def paper_action_form(self, action: str) -> str:
-        """pddlgym's spelling, ``unstack(a:default,b:default)``, as the paper's prompts used."""
-        name, args = split_action(action)
-        typed = [f"{a}:{self._gym_type(self.parsed.objects.get(a, 'object'))}" for a in args]
-        return f"{name}({','.join(typed)})"
+        return pddlgym_form(action, self.parsed.objects, bool(self.parsed.types))
 
     # -- costs -------------------------------------------------------------------
     def action_cost(self, action: str) -> int:
@@ -208,9 +205,6 @@ class SASWorld:
             if name is not None and name[0] and not name[1][0].startswith("new-axiom@"):
                 atoms.add(name[1])
         return frozenset(atoms)
-
-    def _gym_type(self, typ: str) -> str:
-        return "default" if not self.parsed.types or typ == "object" else typ
 
     def _apply(self, state: SASState, op: _Op) -> SASState:
         new = list(state)
