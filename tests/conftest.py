@@ -12,6 +12,17 @@ PLANBENCH = SHARED / "planbench"
 DOMAINS = ROOT / "domains"
 
 
+def ctrl_c_works() -> None:
+    """``preexec_fn`` of a child a test will send SIGINT, as a terminal's Ctrl-C would.
+
+    A shell starts background jobs with SIGINT ignored, children inherit that, and Python then
+    installs no KeyboardInterrupt handler; the child must start with the default disposition.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def need_shared(path: Path) -> Path:
     """Skip, saying why, when the shared benchmark folder is not beside the checkout."""
     if not path.exists():

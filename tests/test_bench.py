@@ -15,6 +15,7 @@ from qplan.core.errors import InputFileError, UsageError
 from qplan.llm.client import import_litellm
 from qplan.llm.fake import scripted
 from tests.bench_helpers import plan_reply, problem_folder
+from tests.conftest import ctrl_c_works
 
 runner = CliRunner()
 
@@ -168,7 +169,7 @@ def test_ctrl_c_keeps_finished_runs_and_says_how_to_resume(tmp_path):
     folder = problem_folder(tmp_path, count=12)
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-c", INTERRUPTIBLE, str(folder), str(out)], cwd=os.getcwd(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ctrl_c_works)
     results = out / "results.jsonl"
     deadline = time.time() + 240  # a loaded machine takes long to import litellm in the child
     while time.time() < deadline and (not results.exists() or len(results.read_text().splitlines()) < 2):

@@ -32,6 +32,7 @@ from qplan.cli.main import app
 from qplan.llm.store import Store
 from tests import ray_helpers
 from tests.bench_helpers import problem_folder
+from tests.conftest import ctrl_c_works
 from tests.test_bench import comparable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -250,7 +251,8 @@ def test_ctrl_c_through_ray_keeps_finished_runs_and_resumes(tmp_path, driver):
     args = ["bench", str(folder), "--planner", "io", "--model", ray_helpers.MODEL, "--out", str(out),
             "--cache", "off", "--jobs", "2", *ray_args(driver)]
     proc = subprocess.Popen([sys.executable, "-m", "qplan", *args], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, **driver.env})
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, **driver.env},
+                            preexec_fn=ctrl_c_works)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None and not (
             results.exists() and len(results.read_text().splitlines()) >= 2):
