@@ -75,7 +75,7 @@ def test_report_writes_a_graph_per_run_and_a_page_per_problem(report):
     assert len(pictures) == 6
     for svg in pictures:
         ET.parse(svg)  # well-formed
-    problems = sorted({r["problem"] for r in results})
+    problems = sorted({f"{r['domain']}/{r['problem']}" for r in results})
     pages = sorted(p.name for p in graphs.glob("*.html"))
     assert len(pages) == len(problems) + 1 and "index.html" in pages
     for problem in problems:

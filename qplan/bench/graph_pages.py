@@ -52,7 +52,7 @@ class GraphPages:
     def problems(self) -> dict[str, list[RunGraph]]:
         out: dict[str, list[RunGraph]] = {}
         for run in self.runs:
-            out.setdefault(run.result.problem, []).append(run)
+            out.setdefault(problem_label(run.result), []).append(run)
         return out
 
     def page(self, problem: str) -> Path:
@@ -61,6 +61,11 @@ class GraphPages:
     @property
     def index(self) -> Path:
         return self.folder / "index.html"
+
+
+def problem_label(result: RunResult) -> str:
+    """A problem named so that shipped sets' ``problems/p001.pddl`` of two domains stay apart."""
+    return f"{result.domain}/{result.problem}"
 
 
 def slug(text: str) -> str:
@@ -101,7 +106,7 @@ def _draw(base: Path, result: RunResult, folder: Path, max_states: int, used: se
         return RunGraph(result, None, "no trace in the run folder (the run ended before writing one)")
     model = result.model.rsplit("/", 1)[-1].removesuffix(".jsonl") if result.model else ""
     name = slug(result.planner + (f"-{model}" if model else "") + f"-s{result.seed}")
-    target = folder / slug(result.problem) / f"{name}.svg"
+    target = folder / slug(problem_label(result)) / f"{name}.svg"
     copy = 1
     while target in used:  # the same run in two run folders: keep both pictures
         copy += 1
