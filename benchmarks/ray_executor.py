@@ -17,12 +17,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import secrets
 import shutil
-import signal
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -35,51 +31,17 @@ PLANNER = "classical:gbfs-lmcut"
 GOAL = 1.3
 
 
-def _free_ports(count: int) -> list[int]:
-    sockets = [socket.socket() for _ in range(count)]
-    for s in sockets:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in sockets]
-    for s in sockets:
-        s.close()
-    return ports
-
-
 @contextmanager
 def local_cluster(cpus: int = 2):
-    token = secrets.token_hex(32)
-    env = {**os.environ, "RAY_AUTH_TOKEN": token, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
-    temp = Path(tempfile.mkdtemp(prefix="qpb", dir="/tmp"))
-    gcs, client, agent, agent_grpc, env_agent, metrics, dashboard = _free_ports(7)
-    log = (temp / "ray-start.log").open("w")
-    proc = subprocess.Popen(
-        [str(Path(sys.executable).parent / "ray"), "start", "--head", "--block", "--node-ip-address", "127.0.0.1",
-         "--port", str(gcs), "--num-cpus", str(cpus), "--num-gpus", "0", "--include-dashboard=false",
-         "--disable-usage-stats", "--object-store-memory", str(200 * 1024 * 1024), "--temp-dir", str(temp / "r"),
-         "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
-         "--dashboard-agent-listen-port", str(agent), "--dashboard-agent-grpc-port", str(agent_grpc),
-         "--runtime-env-agent-port", str(env_agent), "--metrics-export-port", str(metrics)],
-        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    sys.path.insert(0, str(ROOT))  # the head node helper is the Ray tests' own
+    from tests.ray_head import HeadFailed, head_node
+
     try:
-        deadline = time.time() + 120
-        while "Ray runtime started" not in (temp / "ray-start.log").read_text():
-            if proc.poll() is not None or time.time() > deadline:
-                sys.exit(f"ray start failed: {(temp / 'ray-start.log').read_text()[-1500:]}")
-            time.sleep(0.2)
-        os.environ["RAY_AUTH_TOKEN"] = token
-        yield f"127.0.0.1:{gcs}"
-    finally:
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        log.close()
-        shutil.rmtree(temp, ignore_errors=True)
+        with head_node(cpus=cpus, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
+            os.environ["RAY_AUTH_TOKEN"] = head.token
+            yield head.address
+    except HeadFailed as exc:
+        sys.exit(str(exc))
 
 
 def bench(problems: list[Path], out: Path, **options):
@@ -98,7 +60,7 @@ def comparable(path: Path) -> list[str]:
 
     rows = []
     for r in iter_results(path):
-        d = r.model_dump(exclude={"wall_s", "search_stats"})
+        d = r.model_dump(exclude={"wall_s", "search_stats", "run_id"})  # run ids are unique per run
         rows.append(json.dumps(d, sort_keys=True))
     return sorted(rows)
 

@@ -12,13 +12,9 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
-import shutil
 import signal
-import socket
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from dataclasses import dataclass
@@ -33,6 +29,7 @@ from qplan.llm.store import Store
 from tests import ray_helpers
 from tests.bench_helpers import problem_folder
 from tests.conftest import ctrl_c_works
+from tests.ray_head import HeadFailed, head_node
 from tests.test_bench import comparable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,61 +44,17 @@ class Cluster:
     control: Path  # read by the workers' scripted model (tests.ray_helpers)
 
 
-def _free_ports(count: int) -> list[int]:
-    sockets = [socket.socket() for _ in range(count)]
-    for s in sockets:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in sockets]
-    for s in sockets:
-        s.close()
-    return ports
-
-
 @pytest.fixture(scope="module")
 def cluster():
-    # Ray refuses a cluster without an auth token; this one is made here and lives with the cluster.
-    token = secrets.token_hex(32)
-    env = {**os.environ, "RAY_AUTH_TOKEN": token, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
-    temp = Path(tempfile.mkdtemp(prefix="qpr", dir="/tmp"))  # short: Ray's socket paths have a length limit
-    gcs, client, agent, agent_grpc, env_agent, metrics, dashboard, node, objects = _free_ports(9)
-    log = (temp / "ray-start.log").open("w")
-    proc = subprocess.Popen(
-        [str(RAY), "start", "--head", "--block", "--node-ip-address", "127.0.0.1", "--port", str(gcs),
-         "--num-cpus", "2", "--num-gpus", "0", "--include-dashboard=false", "--disable-usage-stats",
-         "--object-store-memory", str(100 * 1024 * 1024), "--temp-dir", str(temp / "r"),
-         "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
-         "--dashboard-agent-listen-port", str(agent), "--dashboard-agent-grpc-port", str(agent_grpc),
-         "--runtime-env-agent-port", str(env_agent), "--metrics-export-port", str(metrics),
-         "--node-manager-port", str(node), "--object-manager-port", str(objects)],
-        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    deadline = time.time() + 120
-    text = ""
-    while time.time() < deadline and proc.poll() is None:
-        text = (temp / "ray-start.log").read_text()
-        if "Ray runtime started" in text:
-            break
-        time.sleep(0.2)
-    else:
-        proc.kill()
-        pytest.fail(f"ray start did not come up: {text[-2000:]}")
     try:
-        control = temp / "control"
-        control.mkdir()
-        yield Cluster(address=f"127.0.0.1:{gcs}", control=control,
-                      env={"RAY_AUTH_TOKEN": token, "PYTHONPATH": str(ROOT), "QPLAN_TEST_CONTROL": str(control)})
-    finally:
-        # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        log.close()
-        shutil.rmtree(temp, ignore_errors=True)
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
+            control = head.temp / "control"
+            control.mkdir()
+            yield Cluster(address=head.address, control=control,
+                          env={"RAY_AUTH_TOKEN": head.token, "PYTHONPATH": str(ROOT),
+                               "QPLAN_TEST_CONTROL": str(control)})
+    except HeadFailed as exc:
+        pytest.fail(str(exc))
 
 
 @pytest.fixture

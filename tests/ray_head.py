@@ -1,0 +1,85 @@
+"""A throwaway Ray head node on 127.0.0.1, for the Ray tests and benchmarks/ray_executor.py.
+
+``ray start --head --block`` in its own session, on free ports, with a fresh auth token (Ray
+2.61 refuses a cluster without one) and no dashboard; stopped, and its process group killed,
+when the ``with`` block ends.
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+RAY = Path(sys.executable).parent / "ray"
+
+
+@dataclass
+class Head:
+    address: str  # HOST:PORT of the cluster's GCS
+    token: str  # RAY_AUTH_TOKEN a driver needs to join it
+    temp: Path  # a folder of the node's own, removed with it
+
+
+class HeadFailed(RuntimeError):
+    """``ray start`` did not come up; the message holds the end of its log."""
+
+
+def free_ports(count: int) -> list[int]:
+    sockets = [socket.socket() for _ in range(count)]
+    for s in sockets:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in sockets]
+    for s in sockets:
+        s.close()
+    return ports
+
+
+@contextmanager
+def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | None = None) -> Iterator[Head]:
+    token = secrets.token_hex(32)
+    temp = Path(tempfile.mkdtemp(prefix="qpr", dir="/tmp"))  # short: Ray's socket paths have a length limit
+    gcs, client, agent, agent_grpc, env_agent, metrics, dashboard, node, objects = free_ports(9)
+    log = (temp / "ray-start.log").open("w")
+    proc = subprocess.Popen(
+        [str(RAY), "start", "--head", "--block", "--node-ip-address", "127.0.0.1", "--port", str(gcs),
+         "--num-cpus", str(cpus), "--num-gpus", "0", "--include-dashboard=false", "--disable-usage-stats",
+         "--object-store-memory", str(object_store_mb * 1024 * 1024), "--temp-dir", str(temp / "r"),
+         "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
+         "--dashboard-agent-listen-port", str(agent), "--dashboard-agent-grpc-port", str(agent_grpc),
+         "--runtime-env-agent-port", str(env_agent), "--metrics-export-port", str(metrics),
+         "--node-manager-port", str(node), "--object-manager-port", str(objects)],
+        env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0"},
+        stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        text = ""
+        while "Ray runtime started" not in text:
+            if proc.poll() is not None or time.time() > deadline:
+                raise HeadFailed(f"ray start did not come up: {text[-2000:]}")
+            time.sleep(0.2)
+            text = (temp / "ray-start.log").read_text()
+        yield Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp)
+    finally:
+        # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        log.close()
+        shutil.rmtree(temp, ignore_errors=True)
