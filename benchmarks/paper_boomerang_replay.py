@@ -11,7 +11,7 @@ import sys
 
 from common import SHARED
 
-from qplan.bench.paper_runs import replay_transcripts
+from qplan.bench.replay.paper_runs import replay_transcripts
 
 BUDGET = 20
 

@@ -14,7 +14,7 @@ import time
 
 from common import SHARED
 
-from qplan.bench.paper_runs import replay_transcripts
+from qplan.bench.replay.paper_runs import replay_transcripts
 from qplan.planners import registry
 
 BUDGET = 20

@@ -11,10 +11,10 @@ import time
 import tracemalloc
 from pathlib import Path
 
-from qplan.bench.metrics import table
-from qplan.bench.report import markdown
+from qplan.bench.report.metrics import table
+from qplan.bench.report.tables import markdown
 from qplan.bench.results import iter_results
-from qplan.bench.runner import load_results
+from qplan.bench.results import load_results
 from qplan.core.records import RunResult
 
 COUNT = 10_000

@@ -9,7 +9,7 @@ import sys
 
 from typer.testing import CliRunner
 
-from qplan.bench.metrics import grouped
+from qplan.bench.report.metrics import grouped
 from qplan.bench.results import iter_results
 from qplan.cli.main import app
 from qplan.llm.fake import scripted

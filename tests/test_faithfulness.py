@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from qplan.bench.paper_runs import replay_transcripts
+from qplan.bench.replay.paper_runs import replay_transcripts
 from qplan.planners.parsing import paper_sequence, parse_action_list
 from tests.conftest import SHARED, need_shared
 

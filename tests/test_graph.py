@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from qplan.bench.graph import draw_trace, explored_graph, limit, to_dot
+from qplan.bench.report.graph import draw_trace, explored_graph, limit, to_dot
 from qplan.bench.run import RunOptions, run_planner
 from qplan.cli.main import app
 from qplan.domains.load import load_problem
@@ -26,7 +26,7 @@ ALL_ACTIONS = ([f"pick-up({x})" for x in BLOCKS] + [f"put-down({x})" for x in BL
 
 
 def need_dot():
-    from qplan.bench.graph import dot_available
+    from qplan.bench.report.graph import dot_available
 
     if not dot_available():
         pytest.skip("Graphviz 'dot' is not installed (apt-get install graphviz; make install does)")

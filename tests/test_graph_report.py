@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from qplan.bench.graph import dot_available
+from qplan.bench.report.graph import dot_available
 from qplan.cli.main import app
 from qplan.llm.fake import scripted
 from tests.bench_helpers import plan_reply, problem_folder

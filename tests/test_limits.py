@@ -1,4 +1,4 @@
-"""Per-provider limits (qplan.llm.limits): the ledger's decisions on a made-up clock, 429s
+"""Per-provider limits (qplan.llm.rate_limits): the ledger's decisions on a made-up clock, 429s
 waited out without spending a call's attempts, and ``--concurrency`` in a local bench."""
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ from typer.testing import CliRunner
 
 from qplan.cli.main import app
 from qplan.core.errors import LLMError
-from qplan.llm import limits
+from qplan.llm import rate_limits as limits
 from qplan.llm.client import LLMClient, LLMSettings
 from qplan.llm.fake import scripted
-from qplan.llm.limits import Ledger, Limits, LocalLimiter
+from qplan.llm.rate_limits import Ledger, Limits, LocalLimiter
 from qplan.llm.store import Store
 from tests.bench_helpers import plan_reply, problem_folder
 from tests.test_llm_client import MSG, Sleeps, litellm_error

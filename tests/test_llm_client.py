@@ -9,7 +9,8 @@ import pytest
 
 from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, TranscriptError, UsageError
 from qplan.llm import client as client_module
-from qplan.llm.client import LLMClient, LLMSettings, cache_key, import_litellm
+from qplan.llm.client import LLMClient, LLMSettings, cache_key
+from qplan.llm.providers import import_litellm
 from qplan.llm.fake import scripted
 from qplan.llm.store import MIGRATIONS, Store
 

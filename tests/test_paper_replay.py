@@ -6,7 +6,9 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from qplan.bench.paper_runs import read_transcripts, recorded_order, replay_transcripts
+from qplan.bench.replay.paper_runs import replay_transcripts
+from qplan.core.transcripts import read_rows as read_transcripts
+from qplan.core.transcripts import recorded_order
 from qplan.bench.run import RunOptions, run_planner
 from qplan.cli.main import app
 from qplan.core.records import LLMCallEvent

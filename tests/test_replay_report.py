@@ -5,7 +5,7 @@ from html.parser import HTMLParser
 
 from typer.testing import CliRunner
 
-from qplan.bench.metrics import success_curve, table
+from qplan.bench.report.metrics import success_curve, table
 from qplan.cli.main import app
 from qplan.core.records import RunResult
 from qplan.llm.fake import scripted

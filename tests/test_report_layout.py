@@ -10,11 +10,11 @@ import pytest
 from rich.console import Console
 from typer.testing import CliRunner
 
-from qplan.bench import plots
-from qplan.bench.metrics import table
-from qplan.bench.reference import canonical_domain, paper_counterpart
-from qplan.bench.report import markdown, rich_table
-from qplan.bench.style import look
+from qplan.bench.report import plots
+from qplan.bench.report.metrics import table
+from qplan.bench.report.reference import canonical_domain, paper_counterpart
+from qplan.bench.report.tables import markdown, rich_table
+from qplan.bench.report.style import look
 from qplan.cli.main import app
 from qplan.core.records import RunResult
 
@@ -83,7 +83,7 @@ def test_cooking_reference_matches_the_paper_text():
     paper = need_shared(SHARED / "paper")
     text = " ".join(p.read_text() for p in paper.glob("*.txt"))
     assert "57\\% on Robotouille" in text and "17\\%" in text
-    from qplan.bench.reference import PAPER
+    from qplan.bench.report.reference import PAPER
 
     assert PAPER["cooking"]["boomerang"].success == 0.57 and PAPER["cooking"]["toi-dfs"].success == 0.17
 
@@ -235,7 +235,7 @@ def test_html_report_renders_with_its_figures_in_headless_chromium(tmp_path):
     assert _pixels_like(shot, look("toi-dfs").colour) > 100
     # The same page without its figures has none of them: the count above came from the figures.
     bare = tmp_path / "bare.html"
-    from qplan.bench.report import html_page
+    from qplan.bench.report.html import page as html_page
 
     bare.write_text(html_page(table(MIXED), [], True))
     assert _pixels_like(_screenshot(browser, bare, tmp_path / "bare.png"), look("boomerang").colour) < 20

@@ -34,7 +34,7 @@ def first_prompt_tokens(planner: str, problem_paths: list[str], domain_paths: li
     """Mean token count of the planner's first request over the sample problems."""
     from qplan.bench.run import RunOptions, run_planner
     from qplan.domains.load import load_problem
-    from qplan.llm.client import import_litellm
+    from qplan.llm.providers import import_litellm
     from qplan.llm.fake import scripted
 
     litellm = import_litellm()
@@ -58,7 +58,8 @@ def _raise_stop(messages):
 
 
 def estimate(runs, model: str) -> list[Estimate]:
-    from qplan.llm.client import import_litellm, price
+    from qplan.llm.client import price
+    from qplan.llm.providers import import_litellm
 
     litellm = import_litellm()
     out = []

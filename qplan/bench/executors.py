@@ -21,7 +21,7 @@ from pathlib import Path
 from qplan.bench.results import write_json_atomic
 from qplan.core.errors import InputFileError, QplanError, UsageError
 from qplan.core.records import RunResult
-from qplan.llm.limits import Limits, LocalLimiter, installed
+from qplan.llm.rate_limits import Limits, LocalLimiter, installed
 
 EXECUTORS = ("local", "ray")
 INFRA_ERRORS = "infra_errors.jsonl"

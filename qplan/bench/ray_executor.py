@@ -13,7 +13,7 @@ Two actors serve the workers, both owned by the driver and gone with it:
   nodes ever write one SQLite file (SQLite's locking is not safe over network filesystems).
   One actor serialises the writes; a round trip costs about a millisecond, nothing next to
   a model call.
-- ``LimiterActor`` holds the one ``qplan.llm.limits.Ledger`` of the bench, when limits are set.
+- ``LimiterActor`` holds the one ``qplan.llm.rate_limits.Ledger`` of the bench, when limits are set.
 
 A worker that dies mid-run (killed, out of memory, its node lost) is retried by Ray up to
 ``--retries`` times; a run that still fails is an infrastructure error (executors.record_infra_error).
@@ -30,7 +30,7 @@ from contextlib import contextmanager
 
 from qplan.bench import executors
 from qplan.core.errors import MissingDependencyError, UsageError
-from qplan.llm.limits import Ledger, Limits
+from qplan.llm.rate_limits import Ledger, Limits
 
 LLM_RUN_CPUS = 0.25
 WAIT_S = 0.5  # the driver wakes at least this often, so Ctrl-C and --max-cost act promptly
@@ -154,7 +154,7 @@ class RemoteLimiter:
 
 def run_task(spec, shipped, domain_text, shared, store_actor, limiter_actor, limits):
     """The Ray task: one run, on whichever worker Ray picked."""
-    from qplan.llm.limits import installed
+    from qplan.llm.rate_limits import installed
 
     store = RemoteStore(store_actor) if store_actor is not None else None
     limiter = RemoteLimiter(limiter_actor, limits) if limiter_actor is not None else None

@@ -15,8 +15,8 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from qplan.bench.keys import result_key, run_key  # noqa: F401  (run_key: the old import path)
-from qplan.core.errors import InputFileError
+from qplan.bench.keys import latest_per_run
+from qplan.core.errors import InputFileError, UsageError
 from qplan.core.records import RunResult
 from qplan.llm.secrets import redact
 
@@ -49,11 +49,6 @@ class ResultsFile:
     def __init__(self, path: Path):
         self.path = path
         self._lock = threading.Lock()
-
-    def done_keys(self) -> set[str]:
-        if not self.path.is_file():
-            return set()
-        return {result_key(r) for r in iter_results(self.path)}
 
     def repair(self) -> int:
         """Cut a partial last line left by a killed process; returns the bytes removed."""
@@ -112,3 +107,17 @@ def write_json_atomic(path: Path, data: dict | str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(redact(data if isinstance(data, str) else json.dumps(data, indent=1) + "\n"))
     tmp.replace(path)
+
+
+def load_results(run_dirs: list[str | Path]) -> list[RunResult]:
+    """The results of run folders (or results files), one row per run: the latest."""
+    out: list[RunResult] = []
+    for run_dir in run_dirs:
+        path = Path(run_dir)
+        path = path / "results.jsonl" if path.is_dir() else path
+        if not path.is_file():
+            raise UsageError(f"no results.jsonl in {run_dir}")
+        out.extend(iter_results(path))
+    return latest_per_run(out)
+
+

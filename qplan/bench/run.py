@@ -11,7 +11,7 @@ from pathlib import Path
 import qplan
 from qplan.core.digest import problem_digest
 from qplan.core.errors import DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
-from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
+from qplan.core.defaults import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
 from qplan.core.plans import check_plan
@@ -109,7 +109,7 @@ def resolve_action_order(order: object, model: str | None, problem: LoadedProble
     path = check_action_order(str(order or "sorted"), model)
     if not path:
         return ActionOrder()
-    from qplan.bench.paper_runs import recorded_order
+    from qplan.core.transcripts import recorded_order
 
     return recorded_order(path, problem.key)
 

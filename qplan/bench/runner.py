@@ -25,7 +25,7 @@ from qplan.bench.keys import latest_per_run, problem_id, run_key
 from qplan.bench.results import ResultsFile, iter_results, write_json_atomic
 from qplan.bench.run import check_action_order
 from qplan.core.errors import QplanError, UsageError
-from qplan.core.limits import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
+from qplan.core.defaults import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.records import RunResult
 from qplan.planners import registry
 
@@ -89,7 +89,7 @@ class BenchConfig:
     ray_address: str | None = None
     ray_runtime_env: dict | None = None
     retries: int = 3  # Ray's retries of a run whose worker died
-    # Per-provider model-call limits across all workers (qplan.llm.limits).
+    # Per-provider model-call limits across all workers (qplan.llm.rate_limits).
     concurrency: int | None = None
     rpm: int | None = None
     tpm: int | None = None
@@ -454,16 +454,3 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
     for process in list(getattr(pool, "_processes", {}).values()):
         process.terminate()
     pool.shutdown(wait=False, cancel_futures=True)
-
-
-def load_results(run_dirs: list[str | Path]) -> list[RunResult]:
-    out: list[RunResult] = []
-    for run_dir in run_dirs:
-        path = Path(run_dir)
-        path = path / "results.jsonl" if path.is_dir() else path
-        if not path.is_file():
-            raise UsageError(f"no results.jsonl in {run_dir}")
-        out.extend(iter_results(path))
-    return latest_per_run(out)
-
-

@@ -11,7 +11,7 @@ import typer
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
 from qplan.core.errors import UsageError
-from qplan.core.limits import DEFAULT_BUDGET
+from qplan.core.defaults import DEFAULT_BUDGET
 from qplan.core.words import count_of
 
 

@@ -50,16 +50,16 @@ def replay(
         replay_recorded(trace_file, planner, opt.planner_options(option, None, render), action_order, problems,
                         json_out)
         return
-    from qplan.bench.traces import load_trace
-    from qplan.bench.traces import rerun as rerun_trace
+    from qplan.bench.tracefile import load_trace
+    from qplan.bench.replay.traces import rerun as rerun_trace
 
     if graph is not None:
-        from qplan.bench.graph import check_format
+        from qplan.bench.report.graph import check_format
 
         check_format(graph)  # a wrong suffix fails before the trace is read
     trace = load_trace(trace_file)
     if graph is not None:
-        from qplan.bench.graph import draw_trace
+        from qplan.bench.report.graph import draw_trace
 
         written = draw_trace(trace, graph, graph_limit)
         message = written.message(graph)

@@ -11,7 +11,7 @@ from qplan.core.errors import InputFileError
 
 def replay_recorded(transcripts: Path, planner: str | None, options: dict, action_order: str,
                     problems: Path | None, json_out: bool) -> None:
-    from qplan.bench.paper_runs import planner_of, replay_transcripts
+    from qplan.bench.replay.paper_runs import planner_of, replay_transcripts
 
     if not transcripts.is_file():
         raise InputFileError(f"transcripts file not found: {transcripts}")

@@ -43,9 +43,10 @@ def report(
     graph_limit: Annotated[int, typer.Option("--graph-limit", min=1, help="Most states drawn per graph.")] = 40,
 ) -> None:
     """Success within budget, WMQ, optimality, LLM calls, tokens and cost per domain x planner x model."""
-    from qplan.bench.metrics import table
-    from qplan.bench.report import csv_text, html_page, json_text, markdown, rich_table
-    from qplan.bench.runner import load_results
+    from qplan.bench.report.metrics import table
+    from qplan.bench.report.html import page as html_page
+    from qplan.bench.report.tables import csv_text, json_text, markdown, rich_table
+    from qplan.bench.results import load_results
 
     opt.choice(fmt, FORMATS, "format")
     if reference is not None:
@@ -71,7 +72,7 @@ def report(
 
     section = ""
     if graphs is not None:
-        from qplan.bench.graph_pages import draw_runs, report_section
+        from qplan.bench.report.graph_pages import draw_runs, report_section
 
         pages = draw_runs(run_dirs, graphs, graph_limit)
         if pages.dot_missing:
@@ -83,8 +84,8 @@ def report(
         if html_file is not None:
             section = report_section(pages, html_file)
     if plots is not None or html_file is not None:
-        from qplan.bench.plots import write_plots
-        from qplan.bench.reference import recorded_curves
+        from qplan.bench.report.plots import write_plots
+        from qplan.bench.report.reference import recorded_curves
 
         recorded = recorded_curves(paper_runs) if (with_reference and paper_runs) else None
         folder = plots if plots is not None else Path(tempfile.mkdtemp(prefix="qplan-plots-"))

@@ -21,7 +21,7 @@ from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 
 from qplan.core.errors import ActionSyntaxError, BudgetExhausted, InvalidAction
-from qplan.core.limits import DEFAULT_BUDGET
+from qplan.core.defaults import DEFAULT_BUDGET
 from qplan.core.records import Event, NoteEvent, Query, QueryEvent, Response, Trace
 from qplan.core.world import WorldModel, WorldView
 

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from qplan.core.limits import DEFAULT_BUDGET
+from qplan.core.defaults import DEFAULT_BUDGET
 
 Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "context_exhausted", "error"]
 

@@ -27,9 +27,10 @@ from qplan.core.errors import (
     LLMError,
     UsageError,
 )
-from qplan.llm import limits
+from qplan.llm import rate_limits as limits
 from qplan.llm.context import looks_like_overflow
 from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
+from qplan.llm.providers import import_litellm
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
 
@@ -52,19 +53,6 @@ def set_concurrency(limit: int) -> None:
 
 def concurrency_limit() -> threading.BoundedSemaphore:
     return _limit
-
-
-def import_litellm():
-    """Import litellm offline-safe: with its bundled price map, quiet, with qplan's providers."""
-    # Without this, import litellm tries to fetch the price map over the network.
-    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
-    import litellm
-
-    litellm.suppress_debug_info = True
-    from qplan.llm.providers import register
-
-    register(litellm)
-    return litellm
 
 
 class Completion(BaseModel):

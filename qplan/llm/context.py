@@ -19,7 +19,7 @@ import re
 from collections.abc import Callable
 
 from qplan.core.errors import ContextExhaustedError
-from qplan.core.limits import DEFAULT_MAX_STEPS
+from qplan.core.defaults import DEFAULT_MAX_STEPS
 
 # Room kept for the reply when the request does not set max_tokens (the local model's default).
 DEFAULT_REPLY_TOKENS = 256
@@ -63,7 +63,7 @@ def context_window(model: str) -> int | None:
         return local_model(name).n_ctx
     if prefix == "replay":
         return None
-    from qplan.llm.client import import_litellm
+    from qplan.llm.providers import import_litellm
 
     litellm = import_litellm()
     try:
@@ -84,7 +84,7 @@ def token_counter(model: str) -> Callable[[list[dict]], int]:
         from qplan.llm.local import local_model
 
         return local_model(name).count_tokens
-    from qplan.llm.client import import_litellm
+    from qplan.llm.providers import import_litellm
 
     litellm = import_litellm()
 

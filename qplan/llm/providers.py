@@ -6,6 +6,8 @@ through litellm, the cache and the call log as any hosted model.
 
 from __future__ import annotations
 
+import os
+
 _registered = False
 
 
@@ -100,3 +102,14 @@ def register(litellm) -> None:
     ]
     litellm.utils.custom_llm_setup()
     _registered = True
+
+
+def import_litellm():
+    """Import litellm offline-safe: with its bundled price map, quiet, with qplan's providers."""
+    # Without this, import litellm tries to fetch the price map over the network.
+    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+    import litellm
+
+    litellm.suppress_debug_info = True
+    register(litellm)
+    return litellm

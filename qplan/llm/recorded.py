@@ -13,47 +13,28 @@ instead when the request's metadata says the run renders states with the model
 
 from __future__ import annotations
 
-import json
 import threading
-from pathlib import Path
 
 from qplan.core.errors import TranscriptError
+from qplan.core.transcripts import read_rows
 
-_transcripts: dict[str, dict[str, dict[str, list[str]]]] = {}
 WITH_TRANSLATIONS = "responses_with_translations"
+_tables: dict[str, dict[str, dict[str, list[str]]]] = {}
 _lock = threading.Lock()
 
 
 def load(path: str) -> dict[str, dict[str, list[str]]]:
+    """The replies of each recorded problem, by problem (read once per process)."""
     with _lock:
-        if path not in _transcripts:
-            _transcripts[path] = _read(Path(path))
-        return _transcripts[path]
-
-
-def _read(path: Path) -> dict[str, dict[str, list[str]]]:
-    if not path.is_file():
-        raise TranscriptError(f"transcript file not found: {path}")
-    table: dict[str, dict[str, list[str]]] = {}
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TranscriptError(f"cannot read transcript {path}: {type(exc).__name__}") from None
-    for number, line in enumerate(text.splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-            problem, responses = row["problem"], row["responses"]
-        except (ValueError, KeyError, TypeError):
-            raise TranscriptError(f"{path}:{number}: not a transcript line (needs 'problem' and 'responses')") from None
-        if not isinstance(responses, list) or not all(isinstance(r, str) for r in responses):
-            raise TranscriptError(f"{path}:{number}: 'responses' must be a list of strings")
-        table[str(problem)] = {"responses": responses}
-        interleaved = row.get(WITH_TRANSLATIONS)
-        if isinstance(interleaved, list) and all(isinstance(r, str) for r in interleaved):
-            table[str(problem)][WITH_TRANSLATIONS] = interleaved
-    return table
+        if path not in _tables:
+            table: dict[str, dict[str, list[str]]] = {}
+            for row in read_rows(path):
+                table[str(row["problem"])] = {"responses": row["responses"]}
+                interleaved = row.get(WITH_TRANSLATIONS)
+                if isinstance(interleaved, list) and all(isinstance(r, str) for r in interleaved):
+                    table[str(row["problem"])][WITH_TRANSLATIONS] = interleaved
+            _tables[path] = table
+        return _tables[path]
 
 
 def answer(path: str, metadata: dict) -> str:

@@ -1,6 +1,6 @@
 """Report figures with matplotlib (headless Agg), written as PNG and SVG.
 
-Each planner keeps its colour and marker in every figure (qplan.bench.style); curves of one
+Each planner keeps its colour and marker in every figure (qplan.bench.report.style); curves of one
 figure differ in dash pattern and width too, so equal curves stay visible; legends sit beside
 the axes and give each group's number of runs; count axes have whole-number ticks; success
 rates carry Wilson 95 % bands where a group has enough runs for one to mean something.
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from qplan.bench.metrics import grouped, success_by_optimal_length, success_curve, wilson
-from qplan.bench.reference import canonical_domain, paper_planner, paper_value
-from qplan.bench.style import line_style, look
+from qplan.bench.report.metrics import grouped, success_by_optimal_length, success_curve, wilson
+from qplan.bench.report.reference import canonical_domain, paper_planner, paper_value
+from qplan.bench.report.style import line_style, look
 from qplan.core.records import RunResult
 
 MIN_RUNS_FOR_BAND = 5

@@ -9,23 +9,16 @@ actions) must reproduce them: Boomerang with ``parse=paper``, the others with
 
 from __future__ import annotations
 
-import json
-import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from qplan.bench.run import RunOptions, run_planner
-from qplan.core.actions import format_action, split_action
 from qplan.core.errors import TranscriptError
-from qplan.core.order import RecordedOrder
+from qplan.core.transcripts import canonical, read_rows, recorded_order
 from qplan.domains.load import load_problem
 
 # Which planner recorded each shared transcripts file (by the start of its name).
 PLANNER_OF_FILE = {"boomerang": "boomerang", "react": "react", "toi_dfs": "toi-dfs", "toi_bfs": "toi-bfs"}
-
-_rows: dict[str, list[dict]] = {}
-_lock = threading.Lock()
-
 
 @dataclass
 class Replayed:
@@ -59,62 +52,12 @@ class Replayed:
                 and self.status != "error")
 
 
-def read_transcripts(path: str | Path) -> list[dict]:
-    key = str(path)
-    with _lock:
-        if key not in _rows:
-            p = Path(path)
-            if not p.is_file():
-                raise TranscriptError(f"transcript file not found: {p}")
-            try:
-                _rows[key] = [json.loads(line) for line in p.read_text().splitlines() if line.strip()]
-            except ValueError as exc:
-                raise TranscriptError(f"{p}: not a JSON-lines transcripts file ({exc})") from None
-        return _rows[key]
-
-
 def planner_of(transcripts: str | Path) -> str:
     name = Path(transcripts).name
     for prefix, planner in PLANNER_OF_FILE.items():
         if name.startswith(prefix):
             return planner
     raise TranscriptError(f"cannot tell which planner recorded {name}; pass the planner")
-
-
-def canonical(action: str) -> str:
-    name, args = split_action(action)
-    return format_action(name, args)
-
-
-def offered_orders(row: dict) -> list[list[str]]:
-    """Every order of offered actions a recorded ToI run shows: the actions of its
-    ``[Skip LLM]`` entries, and the valid actions its proposal prompts listed."""
-    orders = []
-    for call in row.get("calls") or []:
-        if call.get("skip"):
-            actions = call.get("actions") or []
-        elif "PROPOSAL" in str(call.get("kind", "")) and "Valid Actions:" in str(call.get("prompt", "")):
-            block = call["prompt"].split("Valid Actions:", 1)[1]
-            actions = []
-            for line in block.splitlines()[1:]:
-                if not line.startswith("- "):
-                    break
-                actions.append(line[2:].strip())
-        else:
-            continue
-        try:
-            orders.append([canonical(a) for a in actions])
-        except ValueError:
-            continue  # a listing that is not actions tells nothing about the order
-    return orders
-
-
-def recorded_order(transcripts: str | Path, problem_key: str) -> RecordedOrder:
-    """The offered-action orders the recorded run of ``problem_key`` used (none: all sorted)."""
-    for row in read_transcripts(transcripts):
-        if str(row.get("problem")) == problem_key:
-            return RecordedOrder(offered_orders(row))
-    raise TranscriptError(f"transcript {transcripts} has no run of problem {problem_key}")
 
 
 def replay_row(row: dict, transcripts: Path, planbench_blocksworld: Path, planner: str, options: dict,
@@ -143,6 +86,6 @@ def replay_transcripts(transcripts: Path, planbench_blocksworld: Path, parse: st
     planner = planner or planner_of(transcripts)
     if options is None:
         options = {"parse": parse} if planner == "boomerang" else {"profile": "paper"}
-    rows = read_transcripts(transcripts)[:limit]
+    rows = read_rows(transcripts)[:limit]
     return [replay_row(row, Path(transcripts), planbench_blocksworld, planner, options, action_order)
             for row in rows]

@@ -7,8 +7,8 @@ import io
 import json
 from pathlib import Path
 
-from qplan.bench.metrics import Row
-from qplan.bench.reference import DOMAINS, PAPER_LLM, paper_counterpart, paper_planner, paper_value
+from qplan.bench.report.metrics import Row
+from qplan.bench.report.reference import DOMAINS, PAPER_LLM, paper_counterpart, paper_planner, paper_value
 
 # (field, title, what it means): the full table, in markdown, CSV, JSON and HTML.
 COLUMNS = [
@@ -86,18 +86,18 @@ def reference_rows(rows: list[Row], with_budget: bool = False) -> list[list[str]
     return [[e[name] for name, _, _ in columns(with_budget)] for e in reference_entries(rows)]
 
 
-def _with_budget(rows: list[Row]) -> bool:
+def with_budget(rows: list[Row]) -> bool:
     return len({r.budget for r in rows}) > 1
 
 
 def as_lists(rows: list[Row], reference: bool) -> list[list[str]]:
-    wb = _with_budget(rows)
+    wb = with_budget(rows)
     body = [[cell(r, name) for name, _, _ in columns(wb)] for r in rows]
     return body + (reference_rows(rows, wb) if reference else [])
 
 
 def markdown(rows: list[Row], reference: bool = False) -> str:
-    head = [title for _, title, _ in columns(_with_budget(rows))]
+    head = [title for _, title, _ in columns(with_budget(rows))]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(values) + " |" for values in as_lists(rows, reference)]
     return "\n".join(lines) + "\n" + _notes(rows, reference)
@@ -117,13 +117,13 @@ def _notes(rows: list[Row], reference: bool) -> str:
 def csv_text(rows: list[Row], reference: bool = False) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    names = [name for name, _, _ in columns(_with_budget(rows))]
+    names = [name for name, _, _ in columns(with_budget(rows))]
     writer.writerow(names)
     for r in rows:
         writer.writerow([cell(r, name) if name == "success_ci" else
                          ("" if getattr(r, name) is None else getattr(r, name)) for name in names])
     if reference:
-        writer.writerows(reference_rows(rows, _with_budget(rows)))
+        writer.writerows(reference_rows(rows, with_budget(rows)))
     return buffer.getvalue()
 
 
@@ -146,7 +146,7 @@ def rich_table(rows: list[Row], reference: bool = False, width: int | None = Non
     from rich import box
     from rich.table import Table
 
-    wb = _with_budget(rows)
+    wb = with_budget(rows)
     chosen = [name for name in COMPACT if name != "budget" or wb]
     titles = {name: title for name, title, _ in COLUMNS}
     body = [{**{name: cell(r, name) for name in chosen}, "planner": _stack(r.planner, r.model)} for r in rows]
@@ -182,12 +182,3 @@ def _stack(planner: str, model: str) -> str:
 def _short_title(title: str, name: str) -> str:
     return {"mean_wmq": "WMQ", "mean_wmq_capped": "capped", "mean_llm_calls": "calls",
             "mean_prompt_tokens": "prompt", "cost_usd": "USD", "optimality": "optimal"}.get(name, title)
-
-
-def html_page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
-              details: list[dict] | None = None, extra: str = "") -> str:
-    """One page, no external references: run details, the table with its column key, the
-    figures inlined as data URIs with captions, and ``extra`` (the explored-graphs section)."""
-    from qplan.bench.html import page
-
-    return page(rows, images, reference, title=title, details=details or [], extra=extra)

@@ -102,11 +102,6 @@ def paper_value(domain: str, planner: str) -> PaperValue | None:
     return PAPER.get(counterpart or "", {}).get(paper_planner(planner))
 
 
-def domain_family(domain: str) -> str:
-    """Kept for callers of the old name: the paper counterpart, else the canonical name."""
-    return paper_counterpart(domain) or canonical_domain(domain)
-
-
 def recorded_curves(paper_runs: Path) -> dict[str, list[tuple[int, float]]]:
     """Success-vs-budget curves from the paper's recorded per-problem results (Blocksworld)."""
     outcomes: dict[str, list[tuple[bool, int]]] = {}

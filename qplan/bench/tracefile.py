@@ -1,19 +1,56 @@
-"""A trace read back from disk is input like any other: check it before trusting it.
+"""Trace files: one run's every event, as written to RUN_DIR/traces/ and by ``--trace``.
 
-A trace names the files it was run on, so a tampered one could point ``replay --rerun`` at any
-file; the file must look like a problem (or domain) before it is parsed, and a failure never
-shows the file's contents. Counts and ids must be consistent with the trace itself.
+A trace read back from disk is input like any other: its ids and counts are checked against
+the trace itself before anything trusts them.
 """
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
-from qplan.core.errors import InputFileError, QplanError
+from pydantic import ValidationError
+
+from qplan.core.errors import InputFileError
 from qplan.core.records import QueryEvent, Trace
 
-_COMMENT = re.compile(r";[^\n]*")
+
+def load_trace(path: str | Path) -> Trace:
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(f"trace file not found: {p}")
+    text = p.read_text()
+    try:
+        trace = Trace.model_validate_json(p.read_bytes())
+    except (ValidationError, ValueError) as exc:
+        hint = _not_a_trace(text)
+        if hint:
+            raise InputFileError(f"{p} is {hint}, not a trace; traces are the files in RUN_DIR/traces/") from None
+        first = str(exc).splitlines()
+        raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read trace {p}: {exc.strerror}") from None
+    check_trace(trace, p)
+    return trace
+
+
+def _not_a_trace(text: str) -> str | None:
+    """What a JSON file handed to replay is, when it is a bench's other output."""
+    import json
+
+    try:
+        data = json.loads(text)
+    except ValueError:
+        first = text.lstrip().splitlines()[0] if text.strip() else ""
+        try:
+            row = json.loads(first)
+        except ValueError:
+            return None
+        return "a results file (one run result per line)" if isinstance(row, dict) and "wmq" in row else None
+    if isinstance(data, dict) and "sessions" in data and "runs" in data:
+        return "a bench manifest (run.json)"
+    if isinstance(data, dict) and "wmq" in data and "events" not in data:
+        return "a run result"
+    return None
 
 
 def _bad(path: Path | str, what: str) -> InputFileError:
@@ -57,43 +94,3 @@ def check_trace(trace: Trace, source: Path | str) -> None:
     for name in ("problem_path", "planner", "seed"):
         if name not in config:
             raise _bad(source, f"config.{name} is missing")
-
-
-def _head(path: Path) -> str:
-    with path.open("rb") as handle:
-        data = handle.read(65536)
-    return _COMMENT.sub("", data.decode("utf-8", errors="replace")).lower()
-
-
-def check_problem_file(path: str, domain: str | None, source: Path | str) -> None:
-    """The trace's files must be a problem (PDDL or cooking task) and a domain, judged before parsing."""
-    from qplan.domains.cooking.tasks import is_cooking_file
-
-    p = Path(path)
-    if not p.is_file():
-        raise _bad(source, f"its problem file {path} does not exist")
-    if p.suffix == ".json":
-        if not is_cooking_file(p):
-            raise _bad(source, f"its problem file {path} is not a cooking task; refusing to rerun")
-    else:
-        head = _head(p)
-        if "(define" not in head or "(problem" not in head:
-            raise _bad(source, f"its problem file {path} is not a PDDL problem; refusing to rerun")
-    if domain is not None:
-        d = Path(domain)
-        if not d.is_file():
-            raise _bad(source, f"its domain file {domain} does not exist")
-        head = _head(d)
-        if "(define" not in head or "(domain" not in head:
-            raise _bad(source, f"its domain file {domain} is not a PDDL domain; refusing to rerun")
-
-
-def load_checked(path: str, domain: str | None, source: Path | str, world: str = "auto"):
-    """Load the trace's problem; a file that does not load is named, its contents never shown."""
-    from qplan.domains.load import load_problem
-
-    check_problem_file(path, domain, source)
-    try:
-        return load_problem(path, domain, world)
-    except QplanError:
-        raise _bad(source, f"its problem file {path} does not load as a problem") from None

@@ -13,8 +13,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from qplan.bench.graph import DEFAULT_LIMIT, dot_available, draw_trace
-from qplan.bench.traces import load_trace
+from qplan.bench.report.graph import DEFAULT_LIMIT, dot_available, draw_trace
+from qplan.bench.tracefile import load_trace
 from qplan.core.errors import QplanError
 from qplan.core.records import RunResult
 

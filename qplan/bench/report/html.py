@@ -8,7 +8,8 @@ import html
 import json
 from pathlib import Path
 
-from qplan.bench.metrics import Row
+from qplan.bench.report.metrics import Row
+from qplan.bench.report.tables import as_lists, columns, with_budget
 
 STYLE = (
     "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;line-height:1.4}"
@@ -58,9 +59,7 @@ def details_section(details: list[dict]) -> str:
 
 
 def results_table(rows: list[Row], reference: bool) -> str:
-    from qplan.bench.report import _with_budget, as_lists, columns
-
-    cols = columns(_with_budget(rows))
+    cols = columns(with_budget(rows))
     names = [name for name, _, _ in cols]
     head = "".join(f'<th class="{"l" if n in LEFT else ""}" title="{_e(m)}">{_e(t)}</th>' for n, t, m in cols)
     values = as_lists(rows, reference)
@@ -77,14 +76,12 @@ def results_table(rows: list[Row], reference: bool) -> str:
 
 
 def column_key(rows: list[Row]) -> str:
-    from qplan.bench.report import _with_budget, columns
-
-    items = "".join(f"<dt>{_e(t)}</dt><dd>{_e(m)}</dd>" for _, t, m in columns(_with_budget(rows)))
+    items = "".join(f"<dt>{_e(t)}</dt><dd>{_e(m)}</dd>" for _, t, m in columns(with_budget(rows)))
     return f'<dl class="key">{items}</dl>'
 
 
 def figures(images: list[Path]) -> str:
-    from qplan.bench.plots import figure_caption
+    from qplan.bench.report.plots import figure_caption
 
     out = []
     for path in images:
@@ -99,6 +96,8 @@ def figures(images: list[Path]) -> str:
 
 def page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
          details: list[dict] | None = None, extra: str = "") -> str:
+    """One page, no external references: run details, the table with its column key, the
+    figures inlined as data URIs with captions, and ``extra`` (the explored-graphs section)."""
     return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{_e(title)}</title>"
             f"<style>{STYLE}</style></head><body><h1>{_e(title)}</h1>"
             f"<h2>How these runs were made</h2>{details_section(details or [])}"

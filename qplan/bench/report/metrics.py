@@ -7,7 +7,7 @@ import statistics
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 
-from qplan.bench.reference import canonical_domain
+from qplan.bench.report.reference import canonical_domain
 from qplan.core.records import RunResult
 
 

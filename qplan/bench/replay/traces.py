@@ -1,55 +1,12 @@
-"""Reading a saved trace back, and running it again from the cache to check it reproduces."""
+"""Running a saved trace again from the cache, and checking that it reproduces."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
 
-from pydantic import ValidationError
-
 from qplan.core.errors import InputFileError, UsageError
-from qplan.core.records import LLMCallEvent, QueryEvent, RunResult, Trace
-
-
-def load_trace(path: str | Path) -> Trace:
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileError(f"trace file not found: {p}")
-    text = p.read_text()
-    try:
-        trace = Trace.model_validate_json(p.read_bytes())
-    except (ValidationError, ValueError) as exc:
-        hint = _not_a_trace(text)
-        if hint:
-            raise InputFileError(f"{p} is {hint}, not a trace; traces are the files in RUN_DIR/traces/") from None
-        first = str(exc).splitlines()
-        raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read trace {p}: {exc.strerror}") from None
-    from qplan.bench.trace_checks import check_trace
-
-    check_trace(trace, p)
-    return trace
-
-
-def _not_a_trace(text: str) -> str | None:
-    """What a JSON file handed to replay is, when it is a bench's other output."""
-    import json
-
-    try:
-        data = json.loads(text)
-    except ValueError:
-        first = text.lstrip().splitlines()[0] if text.strip() else ""
-        try:
-            row = json.loads(first)
-        except ValueError:
-            return None
-        return "a results file (one run result per line)" if isinstance(row, dict) and "wmq" in row else None
-    if isinstance(data, dict) and "sessions" in data and "runs" in data:
-        return "a bench manifest (run.json)"
-    if isinstance(data, dict) and "wmq" in data and "events" not in data:
-        return "a run result"
-    return None
+from qplan.core.records import LLMCallEvent, RunResult, Trace
 
 
 def cache_for(trace: Trace, cache: str | Path | None = None, home: str | Path | None = None) -> Path:
@@ -131,7 +88,8 @@ def rerun(trace: Trace, source: Path | str = "", cache: str | Path | None = None
     config = trace.config
     if not config.get("problem_path"):
         raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
-    from qplan.bench.trace_checks import check_trace, load_checked
+    from qplan.bench.replay.checks import load_checked
+    from qplan.bench.tracefile import check_trace
 
     check_trace(trace, source)
     problem = load_checked(str(config["problem_path"]), config.get("domain_path"), source,

@@ -1,0 +1,1 @@
+"""Reports: tables, HTML, plots and explored-graph pictures, made from result and trace files only."""
