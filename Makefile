@@ -1,10 +1,11 @@
-# qplan: `make install` once, then `make test`, `make demo`, `make bench`, `make lint`.
+# qplan: `make install` once, then `make test` (`make test-fast` while editing), `make demo`,
+# `make bench`, `make lint`.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test demo bench lint clean
+.PHONY: install test test-fast demo bench lint clean
 
 install: $(STAMP)
 
@@ -20,8 +21,14 @@ $(STAMP): pyproject.toml
 	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray]'
 	touch $(STAMP)
 
+# The suite spreads over every core (pytest-xdist); a test file's tests stay in one worker, so a
+# module's Ray head or fault server is started once. test-fast leaves out the tests marked slow.
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadfile
 test: install
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
+
+test-fast: install
+	$(PYTEST) -m "not slow"
 
 # The main job, offline, about 2-3 minutes on an idle 2-core machine (docs/benchmarks.md):
 # 1. the bundled local model with Boomerang and ToI-DFS on two shipped problems (a few

@@ -15,7 +15,8 @@ os.environ["QPLAN_HOME"] = tempfile.mkdtemp(prefix="qplan-bench-")
 
 from common import ROOT  # noqa: E402
 
-from qplan.bench.runner import Bench, BenchConfig  # noqa: E402
+from qplan.bench.driver import Bench  # noqa: E402
+from qplan.bench.plan import BenchConfig  # noqa: E402
 from qplan.llm import client  # noqa: E402
 from qplan.llm.fake import scripted  # noqa: E402
 

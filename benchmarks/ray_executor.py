@@ -45,7 +45,8 @@ def local_cluster(cpus: int = 2):
 
 
 def bench(problems: list[Path], out: Path, **options):
-    from qplan.bench.runner import Bench, BenchConfig
+    from qplan.bench.driver import Bench
+    from qplan.bench.plan import BenchConfig
 
     config = BenchConfig(problems=[str(p) for p in problems], planners=[PLANNER], out=out, **options)
     started = time.perf_counter()

@@ -13,8 +13,7 @@ from pathlib import Path
 
 from qplan.bench.report.metrics import table
 from qplan.bench.report.tables import markdown
-from qplan.bench.results import iter_results
-from qplan.bench.results import load_results
+from qplan.bench.results import iter_results, load_results
 from qplan.core.records import RunResult
 
 COUNT = 10_000

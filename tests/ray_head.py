@@ -29,6 +29,22 @@ class Head:
     address: str  # HOST:PORT of the cluster's GCS
     token: str  # RAY_AUTH_TOKEN a driver needs to join it
     temp: Path  # a folder of the node's own, removed with it
+    proc: subprocess.Popen | None = None
+
+    def stop(self) -> None:
+        """Stop this node (and only it), as ``ray stop`` on its machine would."""
+        if self.proc is None:
+            return
+        # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 class HeadFailed(RuntimeError):
@@ -69,17 +85,8 @@ def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | N
                 raise HeadFailed(f"ray start did not come up: {text[-2000:]}")
             time.sleep(0.2)
             text = (temp / "ray-start.log").read_text()
-        yield Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp)
+        yield Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
     finally:
-        # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+        Head("", "", temp, proc).stop()
         log.close()
         shutil.rmtree(temp, ignore_errors=True)

@@ -2,7 +2,7 @@
 
 ``setup_workers`` is given to Ray as the runtime_env's ``worker_process_setup_hook``. Tests
 steer the workers through files in the folder named by QPLAN_TEST_CONTROL (the driver's
-QPLAN_* variables reach the workers, see qplan.bench.ray_executor): while ``die`` exists, a
+QPLAN_* variables reach the workers, see qplan.bench.executors.ray_session): while ``die`` exists, a
 model call kills its worker process, as a crash or an OOM kill would; ``latency`` holds the
 seconds each reply takes.
 """

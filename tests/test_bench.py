@@ -8,12 +8,13 @@ import time
 import pytest
 from typer.testing import CliRunner
 
+from qplan.bench.driver import Bench
+from qplan.bench.plan import BenchConfig
 from qplan.bench.results import ResultsFile, iter_results
-from qplan.bench.runner import Bench, BenchConfig
 from qplan.cli.main import app
 from qplan.core.errors import InputFileError, UsageError
-from qplan.llm.providers import import_litellm
 from qplan.llm.fake import scripted
+from qplan.llm.providers import import_litellm
 from tests.bench_helpers import plan_reply, problem_folder
 from tests.conftest import ctrl_c_works
 

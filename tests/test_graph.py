@@ -61,7 +61,7 @@ def expected(trace):
     repeats = {(q.query.state_id, q.query.action) for q in qs if q.response.cached}
     moves = {(q.query.state_id, q.query.action): q.response.next_state_id for q in qs if q.response.ok}
     path = [0]
-    for action in trace.config["plan"]:
+    for action in trace.config.plan:
         path.append(moves[(path[-1], action)])
     return charged, refused, repeats, path
 
@@ -76,7 +76,7 @@ def check_drawing(trace, result, path: Path):
     assert len(svg.having("node", "state")) == len(trace.states)
     # Edge titles read "s<from>->s<to>"; the first text line is the action.
     drawn_plan = {(g[2], g[3][0]) for g in svg.having("edge", "plan")}
-    assert drawn_plan == {(f"s{a}->s{b}", act) for a, b, act in zip(plan_path[:-1], plan_path[1:], trace.config["plan"],
+    assert drawn_plan == {(f"s{a}->s{b}", act) for a, b, act in zip(plan_path[:-1], plan_path[1:], trace.config.plan,
                                                                  strict=True)}
     assert {g[1] for g in svg.having("node", "plan")} == {f"s{s}" for s in plan_path}
     assert svg.having("node", "goal")[0][1] == f"s{plan_path[-1]}"

@@ -10,8 +10,8 @@ import pytest
 from qplan.core.errors import CacheMissError, LLMAuthError, LLMError, TranscriptError, UsageError
 from qplan.llm import client as client_module
 from qplan.llm.client import LLMClient, LLMSettings, cache_key
-from qplan.llm.providers import import_litellm
 from qplan.llm.fake import scripted
+from qplan.llm.providers import import_litellm
 from qplan.llm.store import MIGRATIONS, Store
 
 MSG = [{"role": "system", "content": "You plan."}, {"role": "user", "content": "State: a. Goal: b."}]

@@ -316,7 +316,7 @@ def test_recorded_order_from_a_transcripts_file_is_given_to_the_run(tmp_path):
         budget=None, model="fake/paper", cache="off", planner_options={"profile": "paper"},
         action_order=f"recorded:{transcripts}"))
     assert [q.query.action for q in queries(trace)] == ["unstack(a,b)", "pick-up(c)"]  # not sorted
-    assert trace.config["action_order"] == f"recorded:{transcripts}"
+    assert trace.config.action_order == f"recorded:{transcripts}"
     with pytest.raises(UsageError, match="replay/ model"):
         run_planner(problem, "toi-dfs", RunOptions(model="fake/paper", action_order="recorded"))
 

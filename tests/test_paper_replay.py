@@ -7,11 +7,11 @@ import pytest
 from typer.testing import CliRunner
 
 from qplan.bench.replay.paper_runs import replay_transcripts
-from qplan.core.transcripts import read_rows as read_transcripts
-from qplan.core.transcripts import recorded_order
 from qplan.bench.run import RunOptions, run_planner
 from qplan.cli.main import app
 from qplan.core.records import LLMCallEvent
+from qplan.core.transcripts import read_rows as read_transcripts
+from qplan.core.transcripts import recorded_order
 from qplan.domains.load import load_problem
 from tests.conftest import SHARED, need_shared
 

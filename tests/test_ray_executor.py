@@ -23,7 +23,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from qplan.bench.results import ResultsFile, iter_results, result_key
+from qplan.bench.keys import result_key
+from qplan.bench.results import ResultsFile, iter_results
 from qplan.cli.main import app
 from qplan.llm.store import Store
 from tests import ray_helpers

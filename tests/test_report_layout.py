@@ -13,8 +13,8 @@ from typer.testing import CliRunner
 from qplan.bench.report import plots
 from qplan.bench.report.metrics import table
 from qplan.bench.report.reference import canonical_domain, paper_counterpart
-from qplan.bench.report.tables import markdown, rich_table
 from qplan.bench.report.style import look
+from qplan.bench.report.tables import markdown, rich_table
 from qplan.cli.main import app
 from qplan.core.records import RunResult
 

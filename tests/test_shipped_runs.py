@@ -5,9 +5,11 @@ from __future__ import annotations
 import json
 import shutil
 
-from qplan.bench import executors
-from qplan.bench.runner import Bench, BenchConfig, RunSpec, execute, plan_runs
+from qplan.bench.job import make_job, run_job, run_options
+from qplan.bench.plan import BenchConfig, RunSpec, plan_runs
+from qplan.bench.run import run_planner
 from qplan.core.records import RunResult
+from qplan.domains.load import load_problem
 from tests.bench_helpers import problem_folder
 from tests.conftest import DOMAINS
 
@@ -23,17 +25,16 @@ def test_a_shipped_run_gives_the_local_result_after_its_files_are_gone(tmp_path)
     cooking.mkdir()
     shutil.copyfile(DOMAINS / "cooking" / "problems" / "base_cut-s1.json", cooking / "base_cut-s1.json")
     config = BenchConfig(problems=[str(folder)], planners=["bfs", "classical"], out=tmp_path / "o")
-    bench = Bench(config)
     specs = plan_runs(config) + plan_runs(BenchConfig(problems=[str(cooking)], planners=["bfs"], out=tmp_path / "o"))
     assert {s.problem_path.rsplit(".", 1)[1] for s in specs} == {"pddl", "json"}
-    (tmp_path / "traces").mkdir()
-    local = {s.key: RunResult.model_validate_json(execute(s, bench.shared_config(), str(tmp_path / "traces")))
-             for s in specs}
-    shipped = {s.key: executors.ship(s) for s in specs}
+    jobs = {s.key: make_job(s, config.shared()) for s in specs}
+    local = {}
+    for spec in specs:  # the same run straight from the driver's files
+        problem = load_problem(spec.problem_path, spec.domain_path)
+        local[spec.key], _ = run_planner(problem, spec.planner, run_options(jobs[spec.key]))
     shutil.rmtree(tmp_path / "problems")  # the worker side never looks at the driver's files
     for spec in specs:
-        problem, domain_text = shipped[spec.key]
-        payload = executors.run_shipped(spec, problem, domain_text, bench.shared_config())
+        payload = run_job(jobs[spec.key])
         result = RunResult.model_validate_json(payload["result"])
         assert _same(result, local[spec.key]), spec
         assert result.optimal_length == local[spec.key].optimal_length is not None
@@ -48,8 +49,7 @@ def test_a_usage_error_inside_a_shipped_run_is_that_runs_error(tmp_path):
     shutil.copyfile(DOMAINS / "cooking" / "problems" / "base_cut-s1.json", task)
     spec = RunSpec(str(task), None, "classical", None, 0)  # plan_runs would refuse it; a worker must too
     config = BenchConfig(problems=[str(task)], planners=["bfs"], out=tmp_path / "o")
-    problem, domain_text = executors.ship(spec)
-    payload = executors.run_shipped(spec, problem, domain_text, Bench(config).shared_config())
+    payload = run_job(make_job(spec, config.shared()))
     result = RunResult.model_validate_json(payload["result"])
     assert result.status == "error" and result.problem == "cooking/base_cut-s1.json" and payload["trace"] is None
     assert "reads only PDDL" in result.error and "qplan-run-" not in result.error  # no worker scratch path

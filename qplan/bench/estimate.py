@@ -34,8 +34,8 @@ def first_prompt_tokens(planner: str, problem_paths: list[str], domain_paths: li
     """Mean token count of the planner's first request over the sample problems."""
     from qplan.bench.run import RunOptions, run_planner
     from qplan.domains.load import load_problem
-    from qplan.llm.providers import import_litellm
     from qplan.llm.fake import scripted
+    from qplan.llm.providers import import_litellm
 
     litellm = import_litellm()
     probe = scripted("__dry_run__")

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from qplan.core.digest import problem_digest
 from qplan.core.records import RunResult
+from qplan.core.settings import ROW_FIELDS
 
 
 def run_key(planner: str, model: str | None, seed: int, problem_id: str) -> str:
@@ -56,9 +57,8 @@ def result_key(result: RunResult) -> str:
 
 
 def settings_of(result: RunResult) -> tuple:
-    """What else must match for two rows to be the same measurement."""
-    options = None if result.planner_options is None else json.dumps(result.planner_options, sort_keys=True, default=str)
-    return (result.budget, result.accounting, result.max_steps, options)
+    """What else must match for two rows to be the same measurement (qplan.core.settings)."""
+    return tuple(json.dumps(getattr(result, name), sort_keys=True, default=str) for name in ROW_FIELDS)
 
 
 def latest_per_run(results: Iterable[RunResult]) -> list[RunResult]:

@@ -15,6 +15,7 @@ from qplan.bench.keys import latest_per_run, result_key
 from qplan.bench.run import INFRASTRUCTURE
 from qplan.core.errors import UsageError
 from qplan.core.records import RunResult
+from qplan.core.settings import ROW_FIELDS, RunSettings
 
 
 def is_infrastructure_error(result: RunResult) -> bool:
@@ -27,20 +28,23 @@ def is_infrastructure_error(result: RunResult) -> bool:
     return result.failure_mode == "error" and (result.error or "").startswith("model ")
 
 
-def check_settings(results: Iterable[RunResult], out: Path, settings: dict) -> None:
+def check_settings(results: Iterable[RunResult], out: Path, settings: RunSettings) -> None:
     """Refuse a resume whose settings differ from those of any row already in ``out``."""
-    wanted_options = json.dumps(settings["planner_options"], sort_keys=True, default=str)
     for r in results:
-        found = {"budget": r.budget, "accounting": r.accounting}
-        if r.max_steps is not None:
-            found["max_steps"] = r.max_steps
-        for name, value in found.items():
-            if value != settings[name]:
-                raise UsageError(f"{out} holds runs with {name}={value!r} (in results.jsonl), not "
-                                 f"{settings[name]!r}; use another --out")
-        if r.planner_options is not None and json.dumps(r.planner_options, sort_keys=True, default=str) != wanted_options:
-            raise UsageError(f"{out} holds runs with planner options {r.planner_options} (in results.jsonl), not "
-                             f"{settings['planner_options']}; use another --out")
+        for name in ROW_FIELDS:
+            value, wanted = getattr(r, name), getattr(settings, name)
+            if value is None and name in ("max_steps", "planner_options"):
+                continue  # rows written before results recorded it
+            if _canonical(value) != _canonical(wanted):
+                what = "planner options" if name == "planner_options" else f"{name}="
+                shown = f"{what} {value}" if name == "planner_options" else f"{what}{value!r}"
+                expected = wanted if name == "planner_options" else repr(wanted)
+                raise UsageError(f"{out} holds runs with {shown} (in results.jsonl), not {expected}; "
+                                 "use another --out")
+
+
+def _canonical(value) -> str:
+    return json.dumps(value, sort_keys=True, default=str)
 
 
 def finished_keys(results: Iterable[RunResult], retry_errors: bool = True) -> set[str]:

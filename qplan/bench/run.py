@@ -5,39 +5,43 @@ from __future__ import annotations
 import time
 import uuid
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
+
+from pydantic import ConfigDict
 
 import qplan
 from qplan.core.digest import problem_digest
 from qplan.core.errors import DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
-from qplan.core.defaults import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
 from qplan.core.plans import check_plan
 from qplan.core.problem import LoadedProblem
 from qplan.core.records import Event, LLMCallEvent, RunResult, Trace
+from qplan.core.settings import RunConfig, RunSettings
 from qplan.planners import registry
 from qplan.planners.base import Outcome, PlanningTask
 
 
-@dataclass
-class RunOptions:
-    budget: int | None = DEFAULT_BUDGET
+class RunOptions(RunSettings):
+    """One run's options: the settings a bench's runs share, plus the run's own seed and model
+    and what connects it to the outside (a shared LLM store, the API key)."""
+
+    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+
     seed: int = 0
-    accounting: str = "unique"
-    max_steps: int = DEFAULT_MAX_STEPS
     model: str | None = None
-    cache: str = "on"
-    api_base: str | None = None
-    planner_options: dict[str, object] = field(default_factory=dict)
-    llm_store: object | None = None  # a qplan.llm.store.Store to share between runs
+    llm_store: Any = None  # a qplan.llm.store.Store to share between runs
     api_key: str | None = None  # never written to a trace or a result
-    # The order of offered actions: "sorted", "recorded" (from the replay/ model's transcripts),
-    # "recorded:<transcripts.jsonl>", or a qplan.core.order.ActionOrder.
-    action_order: object = "sorted"
-    timeout_s: float | None = None  # per model call (default: the LLM layer's)
-    deadline_s: float | None = None  # wall-clock limit of the whole run
+    # "sorted", "recorded" (from the replay/ model's transcripts), "recorded:<transcripts.jsonl>",
+    # or a qplan.core.order.ActionOrder.
+    action_order: Any = "sorted"
+
+    def settings(self) -> RunSettings:
+        """The shared settings, as ``run.json`` and traces record them."""
+        order = self.action_order
+        name = order if isinstance(order, str) else getattr(order, "name", "custom")
+        return RunSettings(**{**{k: getattr(self, k) for k in RunSettings.model_fields}, "action_order": name})
 
 
 # failure_mode of runs that ended because something outside the planner failed (the model's
@@ -45,35 +49,17 @@ class RunOptions:
 INFRASTRUCTURE = ("infrastructure", "auth", "deadline")
 
 
-def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> dict[str, object]:
+def run_config(problem: LoadedProblem, planner: str, options: RunOptions) -> RunConfig:
     """Everything ``qplan replay --rerun`` needs to execute this run again."""
-    return {
-        "problem_path": str(problem.problem_path),
-        "domain_path": str(problem.domain_path) if problem.domain_path else None,
-        "planner": planner,
-        "budget": options.budget,
-        "seed": options.seed,
-        "accounting": options.accounting,
-        "max_steps": options.max_steps,
-        "model": options.model,
-        "api_base": options.api_base,
-        "planner_options": dict(options.planner_options),
-        "world": problem.backend,
-        "action_order": options.action_order if isinstance(options.action_order, str)
-        else getattr(options.action_order, "name", "custom"),
-        "timeout_s": options.timeout_s,
-        "deadline_s": options.deadline_s,
-    }
+    return RunConfig(
+        **{**options.settings().model_dump(), "world": problem.backend},
+        problem_path=str(problem.problem_path),
+        domain_path=str(problem.domain_path) if problem.domain_path else None,
+        planner=planner, seed=options.seed, model=options.model)
 
 
-def options_from_config(config: dict[str, object], cache: str = "only") -> RunOptions:
-    return RunOptions(budget=config.get("budget"), seed=int(config.get("seed", 0)),
-                      accounting=str(config.get("accounting", "unique")),
-                      max_steps=int(config.get("max_steps", DEFAULT_MAX_STEPS)),
-                      model=config.get("model"), cache=cache, api_base=config.get("api_base"),
-                      planner_options=dict(config.get("planner_options") or {}),
-                      action_order=str(config.get("action_order") or "sorted"),
-                      timeout_s=config.get("timeout_s"), deadline_s=config.get("deadline_s"))
+def options_from_config(config: RunConfig, cache: str = "only") -> RunOptions:
+    return RunOptions(**{**config.shared().model_dump(), "cache": cache}, seed=config.seed, model=config.model)
 
 
 def _digest_or_none(problem: LoadedProblem) -> str | None:
@@ -153,7 +139,7 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         if options.timeout_s is not None:
             settings.timeout_s = options.timeout_s
         llm = LLMClient(settings, store=options.llm_store, run_id=run_id)
-        trace.config["cache_path"] = str(Path(llm.store.path).resolve())
+        trace.config.cache_path = str(Path(llm.store.path).resolve())
     task = PlanningTask(problem=problem.info(), oracle=oracle, seed=options.seed, max_steps=options.max_steps,
                         model=model, llm=llm, action_order=action_order, deadline=deadline)
 
@@ -223,8 +209,8 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         planner_options=dict(options.planner_options),
     )
     # The trace keeps the outcome too, so a replay can compare against it.
-    trace.config["plan"] = list(result.plan)
-    trace.config["status"] = result.status
+    trace.config.plan = list(result.plan)
+    trace.config.status = result.status
     return result, trace
 
 

@@ -58,7 +58,8 @@ def _bad(path: Path | str, what: str) -> InputFileError:
 
 
 def check_trace(trace: Trace, source: Path | str) -> None:
-    """Ids in range, counts that never go down, and run settings of the right types."""
+    """Ids in range and counts that never go down (the run settings are typed: see
+    qplan.core.settings.RunConfig)."""
     n = len(trace.states)
     last = 0
     for index, event in enumerate(trace.events, start=1):
@@ -70,27 +71,3 @@ def check_trace(trace: Trace, source: Path | str) -> None:
         if event.wmq_after < last:
             raise _bad(source, f"event {index}: the WMQ count goes down ({last} to {event.wmq_after})")
         last = event.wmq_after
-    config = trace.config
-    if not config:
-        return
-    checks = {
-        "budget": lambda v: v is None or (isinstance(v, int) and not isinstance(v, bool) and v >= 0),
-        "seed": lambda v: isinstance(v, int) and not isinstance(v, bool),
-        "max_steps": lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
-        "accounting": lambda v: v in ("unique", "strict"),
-        "planner": lambda v: isinstance(v, str) and bool(v),
-        "model": lambda v: v is None or isinstance(v, str),
-        "problem_path": lambda v: isinstance(v, str) and bool(v),
-        "domain_path": lambda v: v is None or isinstance(v, str),
-        "api_base": lambda v: v is None or isinstance(v, str),
-        "planner_options": lambda v: v is None or isinstance(v, dict),
-        "timeout_s": lambda v: v is None or (isinstance(v, int | float) and not isinstance(v, bool) and v > 0),
-        "deadline_s": lambda v: v is None or (isinstance(v, int | float) and not isinstance(v, bool) and v > 0),
-        "plan": lambda v: v is None or (isinstance(v, list) and all(isinstance(a, str) for a in v)),
-    }
-    for name, ok in checks.items():
-        if name in config and not ok(config[name]):
-            raise _bad(source, f"config.{name} has a value of the wrong type or range")
-    for name in ("problem_path", "planner", "seed"):
-        if name not in config:
-            raise _bad(source, f"config.{name} is missing")

@@ -10,8 +10,8 @@ import typer
 
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
-from qplan.core.errors import UsageError
 from qplan.core.defaults import DEFAULT_BUDGET
+from qplan.core.errors import UsageError
 from qplan.core.words import count_of
 
 
@@ -55,6 +55,7 @@ def bench(
     executor: Annotated[str, typer.Option("--executor", help="Where runs execute: local (threads and processes here) or ray.")] = "local",
     ray_address: Annotated[str | None, typer.Option("--ray-address", help="Ray cluster: auto, HOST:6379 or ray://HOST:10001 (default: start Ray here for the bench).")] = None,
     ray_runtime_env: Annotated[str | None, typer.Option("--ray-runtime-env", help="Ray runtime_env for the workers: JSON text or a .json file.")] = None,
+    ray_connect_timeout: Annotated[float, typer.Option("--ray-connect-timeout", min=0.1, help="With Ray: seconds to wait for the cluster before giving up (nothing is written before it answers).")] = 60.0,
     retries: Annotated[int, typer.Option("--retries", min=0, help="With Ray: retries of a run whose worker died before it counts as an infrastructure error.")] = 3,
     concurrency: Annotated[int | None, typer.Option("--concurrency", min=1, help="Model calls in flight per provider, across all workers.")] = None,
     rpm: Annotated[int | None, typer.Option("--rpm", min=1, help="Requests per minute per provider, across all workers.")] = None,
@@ -62,7 +63,8 @@ def bench(
 ) -> None:
     """Run every planner on every problem with every seed; rerun the same command to resume."""
     from qplan.bench import executors
-    from qplan.bench.runner import Bench, BenchConfig, plan_runs
+    from qplan.bench.driver import INFRA_ERRORS, Bench
+    from qplan.bench.plan import BenchConfig, plan_runs
     from qplan.core.oracle import POLICIES
     from qplan.llm.client import CACHE_MODES
 
@@ -79,7 +81,7 @@ def bench(
         max_cost=max_cost, domain=str(domain) if domain else None, world=world, command=_command(),
         action_order=action_order, timeout_s=timeout, deadline_s=deadline, retry_errors=retry_errors,
         api_key=api_key, executor=executor, ray_address=ray_address, ray_runtime_env=_runtime_env(ray_runtime_env),
-        retries=retries, concurrency=concurrency, rpm=rpm, tpm=tpm)
+        retries=retries, ray_connect_timeout_s=ray_connect_timeout, concurrency=concurrency, rpm=rpm, tpm=tpm)
     executors.check(config)
     if dry_run:
         _dry_run(config, plan_runs(config))
@@ -104,9 +106,13 @@ def bench(
         _exit_now(code)
     if outcome.stopped_for_auth:
         raise fail(f"stopped starting runs: {outcome.stopped_for_auth}", 2)
+    if outcome.executor_lost:
+        raise fail(f"the Ray session ended under the bench ({outcome.executor_lost}); "
+                   f"{count_of(tally.done, 'finished run')} kept, {count_of(outcome.infra_errors, 'run')} in flight "
+                   "lost; rerun the same command to resume", 1)
     if outcome.infra_errors:
         raise fail(f"{outcome.infra_errors} runs failed on the cluster (worker lost {retries + 1} times; see "
-                   f"{Path(config.out) / executors.INFRA_ERRORS}); rerun the same command to retry them", 1)
+                   f"{Path(config.out) / INFRA_ERRORS}); rerun the same command to retry them", 1)
     if outcome.stopped_for_cost:
         raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
                    "rerun with a higher cap to continue", 1)
@@ -150,12 +156,9 @@ def _exit_now(code: int) -> None:
 
 
 def _dry_run(config, runs) -> None:
-    from qplan.bench.results import iter_results
-    from qplan.bench.resume import finished_keys
+    from qplan.bench.driver import resume_state
 
-    path = Path(config.out) / "results.jsonl"
-    done = finished_keys(iter_results(path), config.retry_errors) if path.is_file() else set()
-    left = [r for r in runs if r.key not in done]
+    _, left = resume_state(config, runs)  # settings the folder would refuse are refused here too
     print(f"{len(runs)} runs ({len(runs) - len(left)} already in {config.out}), {len(left)} to run")
     if not config.model or not left:
         return

@@ -48,4 +48,10 @@ app.add_typer(llm.app, name="llm")
 
 
 def main() -> None:
-    app()
+    try:
+        app()
+    except KeyboardInterrupt:  # Ctrl-C before a command's own handling started (while typer builds)
+        import sys
+
+        print("qplan: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None

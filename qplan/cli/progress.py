@@ -6,7 +6,7 @@ import sys
 import time
 from pathlib import Path
 
-from qplan.bench.runner import Tally
+from qplan.bench.driver import Tally
 from qplan.core.records import RunResult
 
 

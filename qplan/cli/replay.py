@@ -50,8 +50,8 @@ def replay(
         replay_recorded(trace_file, planner, opt.planner_options(option, None, render), action_order, problems,
                         json_out)
         return
-    from qplan.bench.tracefile import load_trace
     from qplan.bench.replay.traces import rerun as rerun_trace
+    from qplan.bench.tracefile import load_trace
 
     if graph is not None:
         from qplan.bench.report.graph import check_format

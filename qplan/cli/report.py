@@ -43,8 +43,8 @@ def report(
     graph_limit: Annotated[int, typer.Option("--graph-limit", min=1, help="Most states drawn per graph.")] = 40,
 ) -> None:
     """Success within budget, WMQ, optimality, LLM calls, tokens and cost per domain x planner x model."""
-    from qplan.bench.report.metrics import table
     from qplan.bench.report.html import page as html_page
+    from qplan.bench.report.metrics import table
     from qplan.bench.report.tables import csv_text, json_text, markdown, rich_table
     from qplan.bench.results import load_results
 

@@ -10,8 +10,8 @@ import typer
 
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit, fail
-from qplan.core.errors import UsageError
 from qplan.core.defaults import DEFAULT_BUDGET
+from qplan.core.errors import UsageError
 
 
 @clean_exit

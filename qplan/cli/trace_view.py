@@ -32,9 +32,9 @@ class TraceView:
             self.event(event)
             if pause is not None and not pause():
                 return
-        status = self.trace.config.get("status")
+        status = self.trace.config.status if self.trace.config else None
         if status:
-            plan = self.trace.config.get("plan") or []
+            plan = self.trace.config.plan or []
             self.console.print(f"[bold]end:[/bold] {status}, plan of {len(plan)} steps: {escape(', '.join(plan))}",
                                highlight=False)
 

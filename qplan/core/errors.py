@@ -45,6 +45,11 @@ class MissingDependencyError(UsageError):
     """An optional dependency or bundled binary is not installed."""
 
 
+class InfrastructureError(QplanError):
+    """Something outside qplan and the user's input failed: a cluster that cannot be reached or
+    went away. Rerunning the same command later resumes."""
+
+
 class InvalidAction(QplanError):
     """The world model refused an action in a state (precondition not met, unknown action)."""
 

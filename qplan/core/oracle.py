@@ -20,8 +20,8 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 
-from qplan.core.errors import ActionSyntaxError, BudgetExhausted, InvalidAction
 from qplan.core.defaults import DEFAULT_BUDGET
+from qplan.core.errors import ActionSyntaxError, BudgetExhausted, InvalidAction
 from qplan.core.records import Event, NoteEvent, Query, QueryEvent, Response, Trace
 from qplan.core.world import WorldModel, WorldView
 

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from qplan.core.defaults import DEFAULT_BUDGET
+from qplan.core.settings import RunConfig
 
 Status = Literal["solved", "budget_exhausted", "step_limit", "no_plan", "context_exhausted", "error"]
 
@@ -109,9 +110,14 @@ class Trace(Record):
     run_id: str | None = None
     accounting: str = "unique"
     budget: int | None = None
-    config: dict[str, object] = Field(default_factory=dict)  # what is needed to run it again
+    config: RunConfig | None = None  # how the run was made (enough to run it again), and how it ended
     states: list[list[str]] = Field(default_factory=list)
     events: list[Event] = Field(default_factory=list)
+
+    @field_validator("config", mode="before")
+    @classmethod
+    def _empty_config(cls, value):
+        return None if value == {} else value  # traces that did not record their run
 
     def queries(self) -> list[QueryEvent]:
         return [e for e in self.events if isinstance(e, QueryEvent)]

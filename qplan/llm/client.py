@@ -29,8 +29,8 @@ from qplan.core.errors import (
 )
 from qplan.llm import rate_limits as limits
 from qplan.llm.context import looks_like_overflow
-from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
 from qplan.llm.providers import import_litellm
+from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact
 from qplan.llm.store import CachedReply, Store
 

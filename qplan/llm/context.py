@@ -18,8 +18,8 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 
-from qplan.core.errors import ContextExhaustedError
 from qplan.core.defaults import DEFAULT_MAX_STEPS
+from qplan.core.errors import ContextExhaustedError
 
 # Room kept for the reply when the request does not set max_tokens (the local model's default).
 DEFAULT_REPLY_TOKENS = 256

@@ -3,7 +3,7 @@
 A bench may run many planners at once, in threads or on other machines, all calling the same
 provider. The provider's own limits (requests and tokens per minute) and the user's wish
 (calls in flight) apply to the sum of them, so one ``Ledger`` decides for everyone: in this
-process (``LocalLimiter``) or in one Ray actor that all workers ask (qplan.bench.ray_executor).
+process (``LocalLimiter``) or in one Ray actor that all workers ask (qplan.bench.executors.ray_session).
 
 A 429 from the provider pauses the whole provider for the time it asks (or a growing wait)
 and the call is tried again: it does not count as one of the call's failed attempts, so a

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from qplan.core.errors import BudgetExhausted, ContextExhaustedError, UsageError
 from qplan.core.defaults import DEFAULT_MAX_STEPS
+from qplan.core.errors import BudgetExhausted, ContextExhaustedError, UsageError
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
 from qplan.core.problem import ProblemInfo

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from qplan.core.errors import InputFileError, UsageError
-from qplan.core.records import LLMCallEvent, RunResult, Trace
+from qplan.core.records import LLMCallEvent, QueryEvent, RunResult, Trace
 
 
 def cache_for(trace: Trace, cache: str | Path | None = None, home: str | Path | None = None) -> Path:
@@ -24,9 +24,9 @@ def cache_for(trace: Trace, cache: str | Path | None = None, home: str | Path | 
         if not path.is_file():
             raise InputFileError(f"no LLM cache in {home} (expected {path})")
         return path
-    recorded = trace.config.get("cache_path")
-    if recorded and Path(str(recorded)).is_file():
-        return Path(str(recorded))
+    recorded = trace.config.cache_path if trace.config else None
+    if recorded and Path(recorded).is_file():
+        return Path(recorded)
     return store_path()
 
 
@@ -86,19 +86,18 @@ def rerun(trace: Trace, source: Path | str = "", cache: str | Path | None = None
     from qplan.llm.store import Store
 
     config = trace.config
-    if not config.get("problem_path"):
+    if config is None:
         raise UsageError("this trace does not record how it was run (written by an older qplan); cannot rerun")
     from qplan.bench.replay.checks import load_checked
     from qplan.bench.tracefile import check_trace
 
     check_trace(trace, source)
-    problem = load_checked(str(config["problem_path"]), config.get("domain_path"), source,
-                           str(config.get("world") or "auto"))
+    problem = load_checked(config.problem_path, config.domain_path, source, config.world)
     options = options_from_config(config, cache="only")
     store_file = cache_for(trace, cache, home) if trace.model else None
     if store_file is not None:
         options.llm_store = Store(store_file)
-    result, again = run_planner(problem, str(config["planner"]), options)
+    result, again = run_planner(problem, config.planner, options)
     differences = []
     old, new = query_signature(trace), query_signature(again)
     for index, (a, b) in enumerate(zip(old, new, strict=False)):
@@ -121,7 +120,7 @@ def rerun(trace: Trace, source: Path | str = "", cache: str | Path | None = None
         differences.append("the model calls' purposes, steps or token counts differ from the recorded ones")
     if event_counts(trace) != event_counts(again):
         differences.append(f"events: recorded {event_counts(trace)}, rerun {event_counts(again)}")
-    recorded_status = trace.config.get("status")
+    recorded_status = config.status
     if recorded_status is not None and recorded_status != result.status:
         differences.append(f"status: recorded {recorded_status}, rerun {result.status}")
     recorded_plan = _plan(trace)
@@ -129,7 +128,7 @@ def rerun(trace: Trace, source: Path | str = "", cache: str | Path | None = None
         differences.append(f"plan: recorded {recorded_plan}, rerun {result.plan}")
     if result.status == "error" and result.error:
         if "no cached reply" in result.error:
-            recorded = config.get("cache_path") or "(not recorded)"
+            recorded = config.cache_path or "(not recorded)"
             differences.append(f"the cache {store_file} has no reply for a call of this run (the run recorded "
                                f"its cache as {recorded}); pass the run's cache with --cache FILE or --home DIR")
         else:
@@ -143,5 +142,4 @@ def _outcome(sig: tuple) -> str:
 
 
 def _plan(trace: Trace) -> list[str] | None:
-    plan = trace.config.get("plan")
-    return list(plan) if isinstance(plan, list) else None
+    return list(trace.config.plan) if trace.config and trace.config.plan is not None else None

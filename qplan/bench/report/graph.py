@@ -4,7 +4,7 @@ Nodes are the states the oracle gave an id (the start and every state a query to
 edges are the queries. A first execution of a transition is a WMQ edge; asking the same
 transition again (free under ``unique``) is drawn once more as a thin dotted edge that lists
 every repeat; an action the world refused points at a small cross and is dashed. The returned
-plan (``trace.config["plan"]``) is followed from the start and drawn thick. Fast Downward
+plan (``trace.config.plan``) is followed from the start and drawn thick. Fast Downward
 searches outside the oracle, so its graph is the plan alone with a note of its counts.
 
 Big graphs keep the plan path (or the path to where the run stopped) and the states nearest
@@ -139,8 +139,8 @@ def explored_graph(trace: Trace) -> ExploredGraph:
         if r.charged:
             edge.wmq.append(event.wmq_after)
 
-    plan = [str(a) for a in trace.config.get("plan") or []]
-    status = str(trace.config.get("status", ""))
+    plan = list(trace.config.plan or []) if trace.config else []
+    status = (trace.config.status or "") if trace.config else ""
     solved = status == "solved"
     queries = trace.queries()
     wmq = queries[-1].wmq_after if queries else 0

@@ -5,10 +5,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-from pathlib import Path
 
 from qplan.bench.report.metrics import Row
-from qplan.bench.report.reference import DOMAINS, PAPER_LLM, paper_counterpart, paper_planner, paper_value
+from qplan.bench.report.reference import (
+    DOMAINS,
+    PAPER_LLM,
+    paper_counterpart,
+    paper_planner,
+    paper_value,
+)
 
 # (field, title, what it means): the full table, in markdown, CSV, JSON and HTML.
 COLUMNS = [
