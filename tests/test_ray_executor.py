@@ -240,3 +240,22 @@ def test_concurrency_holds_across_workers_through_one_limiter(tmp_path, driver, 
     # A call is logged as it ends; with one slot, none starts before the one before it ended.
     spans = sorted((c.at - c.latency_s, c.at) for c in calls)
     assert all(later[0] >= earlier[1] - 0.05 for earlier, later in zip(spans, spans[1:], strict=False)), spans
+
+
+def test_local_and_ray_give_identical_rows_through_the_one_driver_and_launch_every_run(tmp_path, driver,
+                                                                                     connection):
+    from qplan.bench.driver import Bench
+    from qplan.bench.plan import BenchConfig
+
+    folder = problem_folder(tmp_path, count=2)
+    rows, launched = {}, {}
+    for name in ("local", "ray"):
+        config = BenchConfig(problems=[str(folder)], planners=["classical", "bfs", "io"], model=ray_helpers.MODEL,
+                             out=tmp_path / name, cache="off", executor=name, jobs=2,
+                             ray_runtime_env=ray_helpers.runtime_env() if name == "ray" else None)
+        launched[name] = []
+        outcome = Bench(config).run(on_launch=launched[name].append)
+        assert outcome.tally.done == 6 and not outcome.infra_errors
+        rows[name] = comparable(tmp_path / name / "results.jsonl")
+    assert rows["local"] == rows["ray"] and len(rows["local"]) == 6
+    assert [s.key for s in launched["local"]] == [s.key for s in launched["ray"]] and len(launched["ray"]) == 6

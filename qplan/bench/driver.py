@@ -147,8 +147,11 @@ def record_infra_error(out: Path, spec: RunSpec, error: str, attempts: int) -> N
 
 
 class Bench:
-    def __init__(self, config: BenchConfig):
+    def __init__(self, config: BenchConfig, executor: Callable[[BenchConfig, list[RunSpec]], object] | None = None):
+        """``executor`` makes the executor from the config and the planned runs (default:
+        ``executors.create``, which picks one by ``config.executor``)."""
         self.config = config
+        self._make_executor = executor or executors.create
         self.out = Path(config.out)
         self.results = ResultsFile(self.out / "results.jsonl")
         self._stop = threading.Event()
@@ -184,7 +187,7 @@ class Bench:
         """Plan, connect the executor, then hold the run folder (one bench at a time) and treat
         SIGTERM as Ctrl-C while running. Nothing is written before the executor is ready."""
         runs = plan_runs(self.config)  # bad input fails before any folder is made
-        executor = executors.create(self.config, runs)
+        executor = self._make_executor(self.config, runs)
         with signals.terminate_as_interrupt():
             try:
                 executor.start()

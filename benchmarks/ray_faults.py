@@ -1,0 +1,71 @@
+"""Ray benches under faults, as many times as asked: Ctrl-C at random moments of a bench of
+fast runs, and the bench's own cluster stopped mid-bench. Each case must end with exit 130
+(Ctrl-C) or one line naming the fault with a resume hint (a cluster that went away), its
+``run.json`` ended, the "kept" count equal to the rows, and a resume that completes with
+exactly one row per run. Only clusters started here are stopped.
+
+    python benchmarks/ray_faults.py [--sigint 20] [--stops 3] [--seed 7] [--smoke]
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from common import ROOT
+
+sys.path.insert(0, str(ROOT))
+from tests.bench_helpers import problem_folder  # noqa: E402
+from tests.ray_fault_helpers import ctrl_c_trial, env_for, head_stop_trial  # noqa: E402
+from tests.ray_head import head_node  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sigint", type=int, default=20, help="Ctrl-C trials")
+    parser.add_argument("--stops", type=int, default=3, help="cluster-stop trials")
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--smoke", action="store_true", help="one trial of each")
+    args = parser.parse_args()
+    if args.smoke:
+        args.sigint, args.stops = 1, 1
+    rng = random.Random(args.seed)
+    passed = failed = 0
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="qplan-ray-faults-") as tmp:
+        base = Path(tmp)
+        folder = problem_folder(base, count=4)
+        control = base / "control"
+        control.mkdir()
+        cases = []
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
+            for n in range(args.sigint):
+                cases.append((f"sigint {n + 1}", lambda n=n: ctrl_c_trial(
+                    folder, base / f"sigint{n}", head.address, env_for(head, control), rng, total=8)))
+            for name, case in cases:
+                passed, failed = report(name, case, passed, failed)
+        for n in range(args.stops):
+            passed, failed = report(f"cluster stopped {n + 1}",
+                                    lambda n=n: head_stop_trial(folder, base / f"stop{n}", control, head_node, 8),
+                                    passed, failed)
+    print(f"ray faults: {time.perf_counter() - started:.0f} s")
+    print(f"{passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+def report(name: str, case, passed: int, failed: int) -> tuple[int, int]:
+    try:
+        outcome = case()
+    except AssertionError as exc:
+        print(f"FAIL {name}: {' '.join(str(exc).split())[:400]}", flush=True)
+        return passed, failed + 1
+    print(f"ok   {name}: {outcome}", flush=True)
+    return passed + 1, failed
+
+
+if __name__ == "__main__":
+    sys.exit(main())
