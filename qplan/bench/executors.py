@@ -72,12 +72,17 @@ class ShippedProblem:
     text: str
     optimal_length: int | None
     domain_name: str | None  # the domain's file name; its text travels separately, once
+    named: str | None = None  # plugins: a served world's URL or a plugin's URI, opened on the worker
 
 
 def ship(spec) -> tuple[ShippedProblem, str | None]:
     """The problem of a run and its domain's text, read on the driver."""
+    from qplan.bench.served_runs import by_name
     from qplan.domains.load import known_optimal_length, problem_key
 
+    if by_name(spec.problem_path):  # plugins: shipped as its name, not as text
+        return ShippedProblem(key=spec.problem_path, folder=spec.domain or "served", name="", text="",
+                              optimal_length=None, domain_name=None, named=spec.problem_path), None
     path = Path(spec.problem_path)
     if not path.exists() and path.with_suffix(".json").is_file():
         path = path.with_suffix(".json")  # a cooking task named without its suffix
@@ -109,6 +114,10 @@ def run_shipped(spec, shipped: ShippedProblem, domain_text: str | None, shared: 
     from qplan.bench.runner import error_result, run_options
     from qplan.domains.load import load_problem
 
+    if shipped.named is not None:  # plugins: a served world or a plugin's URI
+        from qplan.bench.served_runs import run_named
+
+        return run_named(spec, shipped, shared, store)
     started = time.time()
     with tempfile.TemporaryDirectory(prefix="qplan-run-") as tmp:
         folder = Path(tmp) / "problem" / shipped.folder

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import qplan
 from qplan.core.digest import problem_digest
-from qplan.core.errors import DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError
+from qplan.core.errors import (DeadlineExceeded, LLMAuthError, LLMError, QplanError, UsageError,
+                               WorldServiceError)
 from qplan.core.defaults import DEFAULT_BUDGET, DEFAULT_MAX_STEPS
 from qplan.core.oracle import BudgetedOracle
 from qplan.core.order import ActionOrder
@@ -168,6 +169,8 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         outcome = Outcome(status="error", error=str(exc), failure_mode="auth")
     except LLMError as exc:
         outcome = Outcome(status="error", error=str(exc), failure_mode="infrastructure")
+    except WorldServiceError as exc:  # a served world that stopped answering: retried on resume
+        outcome = Outcome(status="error", error=str(exc), failure_mode="infrastructure")
     except QplanError as exc:
         outcome = Outcome(status="error", error=str(exc), failure_mode="error")
     wall = time.perf_counter() - started
@@ -175,8 +178,14 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
     wmq = oracle.wmq if outcome.external_wmq is None else outcome.external_wmq
     status = outcome.status
     # Every plan is judged by the world itself, whatever the planner says of it.
-    verdict = check_plan(problem.world, outcome.plan)
-    reached = verdict.valid
+    try:
+        verdict = check_plan(problem.world, outcome.plan)
+        reached = verdict.valid
+    except WorldServiceError as exc:  # the served world went away: the plan cannot be judged
+        reached, status = False, "error"
+        outcome = Outcome(status="error", plan=outcome.plan, error=outcome.error or str(exc),
+                          failure_mode="infrastructure", steps=outcome.steps,
+                          format_retries=outcome.format_retries)
     if status == "solved" and not reached:
         status = "error"
         outcome.error = outcome.error or f"the returned plan does not reach the goal ({verdict.summary()})"
@@ -221,6 +230,8 @@ def run_planner(problem: LoadedProblem, planner_name: str, options: RunOptions |
         problem_sha256=_digest_or_none(problem),
         max_steps=options.max_steps,
         planner_options=dict(options.planner_options),
+        world_s=round(oracle.world_s, 6),
+        llm_s=round(sum(e.latency_s for e in calls), 6),
     )
     # The trace keeps the outcome too, so a replay can compare against it.
     trace.config["plan"] = list(result.plan)

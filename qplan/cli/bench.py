@@ -59,6 +59,10 @@ def bench(
     concurrency: Annotated[int | None, typer.Option("--concurrency", min=1, help="Model calls in flight per provider, across all workers.")] = None,
     rpm: Annotated[int | None, typer.Option("--rpm", min=1, help="Requests per minute per provider, across all workers.")] = None,
     tpm: Annotated[int | None, typer.Option("--tpm", min=1, help="Tokens per minute per provider, across all workers.")] = None,
+    optimal: Annotated[bool, typer.Option("--optimal", help="First compute the optimal plan lengths of the PDDL "
+                                          "problems (as 'qplan optimal' does; cached beside them).")] = False,
+    optimal_time_limit: Annotated[float, typer.Option("--optimal-time-limit", min=1,
+                                                      help="Seconds per problem for --optimal.")] = 60.0,
 ) -> None:
     """Run every planner on every problem with every seed; rerun the same command to resume."""
     from qplan.bench import executors
@@ -84,6 +88,11 @@ def bench(
     if dry_run:
         _dry_run(config, plan_runs(config))
         return
+    if optimal:
+        from qplan.cli.optimal import compute
+
+        compute([p for p in problems if "://" not in str(p) and ":/" not in str(p)], optimal_time_limit,
+                domain)
     from qplan.cli.progress import BenchProgress
 
     progress = BenchProgress()
@@ -111,8 +120,8 @@ def bench(
         raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
                    "rerun with a higher cap to continue", 1)
     if outcome.infrastructure_errors:
-        raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, network "
-                   "or deadline); rerun the same command to retry them", 1)
+        raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, world "
+                   "server, network or deadline); rerun the same command to retry them", 1)
 
 
 def _command() -> list[str]:

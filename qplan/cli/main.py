@@ -9,9 +9,12 @@ from qplan.cli.bench import bench
 from qplan.cli.generate import generate
 from qplan.cli.planners import planners
 from qplan.cli.replay import replay
+from qplan.cli.optimal import optimal
 from qplan.cli.report import report
+from qplan.cli.serve_world import serve_world
 from qplan.cli.solve import solve
 from qplan.cli.validate import validate
+from qplan.cli.worlds import worlds
 
 app = typer.Typer(
     name="qplan",
@@ -44,6 +47,9 @@ app.command("planners")(planners)
 app.command("bench")(bench)
 app.command("replay")(replay)
 app.command("report")(report)
+app.command("worlds")(worlds)
+app.command("serve-world")(serve_world)
+app.command("optimal")(optimal)
 app.add_typer(llm.app, name="llm")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from typing import Annotated
 
 import typer
@@ -26,13 +27,15 @@ def planners(
     details: Annotated[bool, typer.Option("--details", help="Every option with its type, default and meaning.")] = False,
 ) -> None:
     """List every planner name, whether it needs a model, its options with their defaults, and what it does."""
-    from qplan.planners.registry import PLANNERS
+    from qplan.planners.registry import all_specs, plugin_problems
 
+    for problem in plugin_problems():  # a broken plugin is one line; the others are listed
+        print(f"qplan: {problem.line()}", file=sys.stderr)
     rows = []
-    for s in PLANNERS.values():
+    for s in all_specs().values():
         cls = s.planner_class()
         fields = s.option_fields()
-        rows.append({"name": s.name, "family": s.family, "needs_model": cls.needs_model,
+        rows.append({"name": s.name, "package": s.package, "family": s.family, "needs_model": cls.needs_model,
                      "problem_kinds": sorted(cls.problem_kinds), "description": s.description,
                      "preset": dict(s.preset),
                      "options": {k: {"default": _default(f), "type": _type(f), "help": f.description or ""}
@@ -60,6 +63,8 @@ def planners(
     table = Table("planner", "model", "options (defaults)", "description")
     for row in rows:
         note = "" if "cooking" in row["problem_kinds"] else " (PDDL problems only)"
+        if row["package"] != "qplan":
+            note += f" [from {row['package']}]"
         own = ", ".join(f"{k}={v['default']}" for k, v in row["options"].items())
         table.add_row(row["name"], "yes" if row["needs_model"] else "no", own or "-", row["description"] + note)
     console.print(table)

@@ -13,7 +13,14 @@ from pathlib import Path
 
 
 def problem_digest(problem_path: str | Path, domain_path: str | Path | None = None) -> str:
-    """SHA-256 (hex, 16 digits) over the problem file and its domain file."""
+    """SHA-256 (hex, 16 digits) over the problem file and its domain file.
+
+    A served world (``http://HOST:PORT``) has no file here: it is named by its address."""
+    from qplan.core.urls import served_url
+
+    url = served_url(problem_path)
+    if url is not None:
+        return hashlib.sha256(b"served\0" + url.encode()).hexdigest()[:16]
     domain = str(Path(domain_path).resolve()) if domain_path else None
     return _digest(str(Path(problem_path).resolve()), domain)
 

@@ -89,3 +89,15 @@ class ContextExhaustedError(LLMError):
     Retrying the same request cannot succeed, so it never is; the run ends with status
     ``context_exhausted``.
     """
+
+
+class WorldServiceError(QplanError):
+    """A world model served over HTTP did not answer usably (refused connection, timeout,
+    malformed reply, a state it does not know). Like a model server's failure it is an
+    infrastructure error: the run ends, and a resumed bench runs it again."""
+
+
+class WorldAuthError(WorldServiceError):
+    """The world server refused the token (``$QPLAN_WORLD_TOKEN``); retrying cannot help."""
+
+    exit_code = 2

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from qplan.core.errors import ActionSyntaxError, BudgetExhausted, InvalidAction
 from qplan.core.defaults import DEFAULT_BUDGET
 from qplan.core.records import Event, NoteEvent, Query, QueryEvent, Response, Trace
-from qplan.core.world import WorldModel, WorldView
+from qplan.core.world import TimedWorld, WorldModel, WorldView
 
 POLICIES: tuple[str, ...] = ("unique", "strict")
 
@@ -96,8 +96,9 @@ class BudgetedOracle:
     ):
         if policy not in POLICIES:
             raise ValueError(f"unknown accounting policy {policy!r}; choose from {', '.join(POLICIES)}")
-        self._world = world
-        self.view = WorldView(world)
+        # Every call to the world goes through one clock, the view's included (world_s).
+        self._world = TimedWorld(world)
+        self.view = WorldView(self._world)
         self.budget = budget
         self.policy = policy
         self.trace = trace if trace is not None else Trace()
@@ -110,6 +111,7 @@ class BudgetedOracle:
         self._valid: dict[Hashable, frozenset[str]] = {}
         self._state_ids: dict[Hashable, int] = {}
         self._listeners: list[Callable[[Event], None]] = []
+        self._asked_at = 0.0
         self.initial_state = world.initial_state()
         self.state_id(self.initial_state)
 
@@ -122,6 +124,11 @@ class BudgetedOracle:
 
     def unmet_goals(self, state: Hashable) -> list[str]:
         return self._world.unmet_goals(state)
+
+    @property
+    def world_s(self) -> float:
+        """Seconds spent inside the world model so far (queries, free tests and descriptions)."""
+        return self._world.seconds
 
     @property
     def remaining(self) -> int | None:
@@ -161,6 +168,7 @@ class BudgetedOracle:
         Raises BudgetExhausted, without executing anything, when the query would be
         charged and the budget is already spent.
         """
+        self._asked_at = self._world.seconds
         try:
             canonical = self._world.parse_action(action)
         except ActionSyntaxError as exc:
@@ -245,7 +253,8 @@ class BudgetedOracle:
             charged=charged,
         )
         query = Query(state_id=self.state_id(state), action=action)
-        self._record(QueryEvent(query=query, response=response, wmq_after=self.wmq))
+        latency = None if cached else round(self._world.seconds - self._asked_at, 6)
+        self._record(QueryEvent(query=query, response=response, wmq_after=self.wmq, latency_s=latency))
         return Answer(action=action, next_state=next_state, response=response)
 
     def _record(self, event: Event) -> None:

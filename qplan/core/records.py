@@ -48,6 +48,8 @@ class QueryEvent(Record):
     query: Query
     response: Response
     wmq_after: int
+    # Seconds the world model took to answer (None: answered from the oracle's memory).
+    latency_s: float | None = None
 
 
 class LLMCallEvent(Record):
@@ -165,6 +167,10 @@ class RunResult(Record):
     world_model: str | None = None  # pddlgym, sas (Fast Downward's grounding) or cooking
     run_id: str | None = None  # the trace's run id and the call log's run id
     trace_file: str | None = None  # the trace, relative to the run folder (bench) or as written
+    # Where the run's time went: inside the world model (every query, test and description)
+    # and waiting for the language model (None in rows written before they were measured).
+    world_s: float | None = None
+    llm_s: float | None = None
 
     @property
     def optimal(self) -> bool:

@@ -5,6 +5,7 @@ descriptions through :class:`WorldView`, which has no way to execute an action.
 """
 
 from collections.abc import Hashable, Sequence
+from time import perf_counter
 from typing import Protocol, runtime_checkable
 
 State = Hashable
@@ -121,3 +122,74 @@ class WorldView:
 
     def paper_action_form(self, action: str) -> str:
         return self._world.paper_action_form(action)
+
+
+class TimedWorld:
+    """A world model that adds up the time spent inside it (``seconds``) and counts the calls.
+
+    The oracle and the view read the world through one of these, so a run knows its time in
+    the world model (``world_s``) beside its time in the language model (``llm_s``): for a
+    simulator or a served world every query costs real time, and WMQ saved is time saved.
+    """
+
+    __slots__ = ("world", "seconds", "calls", "name", "style")
+
+    def __init__(self, world: WorldModel):
+        self.world = world
+        self.seconds = 0.0
+        self.calls = 0
+        self.name = world.name
+        self.style = world.style
+
+    def _timed(self, method: str, *args):
+        started = perf_counter()
+        try:
+            return getattr(self.world, method)(*args)
+        finally:
+            self.seconds += perf_counter() - started
+            self.calls += 1
+
+    def initial_state(self) -> State:
+        return self._timed("initial_state")
+
+    def is_goal(self, state: State) -> bool:
+        return self._timed("is_goal", state)
+
+    def valid_actions(self, state: State) -> Sequence[str]:
+        return self._timed("valid_actions", state)
+
+    def step(self, state: State, action: str) -> State:
+        return self._timed("step", state, action)
+
+    def parse_action(self, text: str) -> str:
+        return self._timed("parse_action", text)
+
+    def find_actions(self, text: str) -> list[str]:
+        return self._timed("find_actions", text)
+
+    def action_names(self) -> list[str]:
+        return self._timed("action_names")
+
+    def objects(self) -> list[str]:
+        return self._timed("objects")
+
+    def paper_action_form(self, action: str) -> str:
+        return self._timed("paper_action_form", action)
+
+    def state_facts(self, state: State) -> list[str]:
+        return self._timed("state_facts", state)
+
+    def goal_facts(self) -> list[str]:
+        return self._timed("goal_facts")
+
+    def unmet_goals(self, state: State) -> list[str]:
+        return self._timed("unmet_goals", state)
+
+    def describe_state(self, state: State) -> str:
+        return self._timed("describe_state", state)
+
+    def describe_goal(self) -> str:
+        return self._timed("describe_goal")
+
+    def describe_domain(self, variant: str = "") -> str:
+        return self._timed("describe_domain", variant)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from qplan.core.errors import InputFileError, PDDLError
 from qplan.core.problem import LoadedProblem
+from qplan.core.urls import ServedProblem, served_url
 from qplan.domains.backends import open_pddl_world
 
 META_FILE = "meta.json"
@@ -37,7 +38,19 @@ def known_optimal_length(problem: Path) -> int | None:
         entry = _read_json(planbench).get(problem.name)
         if entry and "length" in entry:
             return int(entry["length"])
-    return None
+    return _computed_optimal_length(problem)
+
+
+def _computed_optimal_length(problem: Path) -> int | None:
+    """What ``qplan optimal`` found for this exact problem text (its sidecar file)."""
+    from qplan.domains.optimal import SIDECAR, cached_length
+
+    if not (problem.parent / SIDECAR).is_file():
+        return None
+    try:
+        return cached_length(problem, find_domain(problem))
+    except InputFileError:
+        return None
 
 
 def _read_json(path: Path) -> dict:
@@ -49,6 +62,9 @@ def _read_json(path: Path) -> dict:
 
 
 def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto") -> LoadedProblem:
+    url = served_url(problem)
+    if url is not None:
+        return load_served(url)
     problem_path = Path(problem)
     if not problem_path.exists() and problem_path.with_suffix(".json").is_file():
         problem_path = problem_path.with_suffix(".json")  # domains/cooking/base_cook
@@ -56,6 +72,10 @@ def load_problem(problem: str | Path, domain: str | Path | None = None, world: s
         return _load_cooking(problem_path)
     if problem_path.is_dir():
         raise InputFileError(f"{problem_path} is a folder; name one problem file (qplan bench takes folders)")
+    if problem_path.suffix.lower() != ".pddl" or not problem_path.is_file():
+        plugged = _load_plugin(str(problem), problem_path)  # a plugin's file or URI
+        if plugged is not None:
+            return plugged
     if not problem_path.is_file():
         raise InputFileError(f"problem file not found: {problem_path}")
     domain_path = Path(domain) if domain else find_domain(problem_path)
@@ -85,22 +105,67 @@ def _load_cooking(path: Path) -> LoadedProblem:
 
 def problem_files(paths: list[str | Path]) -> list[Path]:
     """Problem files named directly or found in folders (sorted; domain files left out):
-    PDDL problems and cooking tasks."""
+    PDDL problems, cooking tasks and the files of world plugins; served worlds' URLs and
+    plugins' URIs pass through as named."""
     from qplan.domains.cooking.tasks import is_cooking_file
+    from qplan.domains.plugins import claims
 
     found: list[Path] = []
     for raw in paths:
+        url = served_url(raw)
+        if url is not None:
+            found.append(ServedProblem(url))  # type: ignore[arg-type]  (a str that answers as a path)
+            continue
         path = Path(raw)
         if path.is_dir():
             found.extend(sorted(p for p in path.rglob("*") if (p.suffix == ".pddl" and not _is_domain_file(p))
-                                or is_cooking_file(p)))
+                                or is_cooking_file(p) or claims(p)))
         elif path.is_file():
             found.append(path)
+        elif _is_uri(str(raw)):
+            found.append(ServedProblem(str(raw)))  # type: ignore[arg-type]  (a plugin opens it)
         else:
             raise InputFileError(f"no such file or folder: {path}")
     if not found:
         raise PDDLError(f"no PDDL problems found in {', '.join(map(str, paths))}")
     return found
+
+
+def _is_uri(text: str) -> bool:
+    """``scheme:rest`` with a scheme of two letters or more (``C:`` drive letters are not one)."""
+    scheme, sep, rest = text.partition(":")
+    return bool(sep and rest and len(scheme) > 1 and scheme.replace("-", "").replace("+", "").isalnum())
+
+
+def _load_plugin(problem: str, path: Path) -> LoadedProblem | None:
+    from qplan.domains.plugins import open_plugin_world
+
+    opened = open_plugin_world(str(path) if path.exists() else problem)
+    if opened is None:
+        return None
+    plugin, world_model = opened
+    optimal = getattr(world_model, "optimal_length", None)
+    if not isinstance(optimal, int) and path.is_file():
+        optimal = known_optimal_length(path)  # a meta.json beside the files, as for shipped sets
+    key = problem_key(path) if path.is_file() else problem
+    return LoadedProblem(world=world_model, key=key, domain_name=world_model.name,
+                         problem_path=path if path.is_file() else ServedProblem(problem),  # type: ignore[arg-type]
+                         domain_path=None, optimal_length=int(optimal) if isinstance(optimal, int) else None,
+                         kind="world", backend=plugin.name)
+
+
+def load_served(url: str) -> LoadedProblem:
+    """A problem whose world model answers at ``url`` (``qplan serve-world``)."""
+    from qplan.domains.served import ServedWorld
+
+    world_model = ServedWorld(url)
+    info = world_model.info
+    optimal = info.get("optimal_length")
+    return LoadedProblem(world=world_model, key=str(info.get("key") or url),
+                         domain_name=str(info.get("domain_name") or world_model.name),
+                         problem_path=ServedProblem(url),  # type: ignore[arg-type]  (keeps its two slashes)
+                         domain_path=None, optimal_length=int(optimal) if isinstance(optimal, int) else None,
+                         kind="world", backend="served")
 
 
 def _is_domain_file(path: Path) -> bool:

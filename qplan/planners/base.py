@@ -27,7 +27,8 @@ from qplan.core.world import WorldView
 if TYPE_CHECKING:  # the LLM layer loads litellm; planners that need no model never import it
     from qplan.llm.client import LLMClient
 
-PROBLEM_KINDS = frozenset({"pddl", "cooking"})
+# "world": a world model from a plugin or a server, known only through the protocol.
+PROBLEM_KINDS = frozenset({"pddl", "cooking", "world"})
 PROFILES = ("default", "paper")
 # The planners whose code the paper published, and so the only ones with a paper profile.
 PAPER_PLANNERS = ("boomerang", "toi-bfs", "toi-dfs", "react")

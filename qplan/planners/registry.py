@@ -4,13 +4,14 @@ name; planner modules import nothing heavy (the LLM layer loads when a client is
 from __future__ import annotations
 
 import difflib
+import functools
 import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from pydantic.fields import FieldInfo
 
-from qplan.core.errors import UnknownPlannerError
+from qplan.core.errors import UnknownPlannerError, UsageError
 from qplan.planners.base import Planner, unknown_option
 
 
@@ -29,8 +30,11 @@ class PlannerSpec:
     family: str
     description: str
     preset: dict[str, object] = field(default_factory=dict)
+    package: str = "qplan"  # the distribution that provides it (a plugin's own package)
 
     def planner_class(self) -> type[Planner]:
+        if self.family == "runtime" and self.name in _CLASSES:  # defined in a script, maybe in __main__
+            return _CLASSES[self.name]
         return getattr(importlib.import_module(self.module), self.cls)
 
     @property
@@ -96,12 +100,12 @@ PLANNERS: dict[str, PlannerSpec] = {
                          "one action at a time from any visited state the model chooses"),
     "reflexion": _llm("reflexion", "react", "Reflexion", "interactive",
                       "ReAct that reflects and restarts from the start when it cycles"),
-    "io": _llm("io", "io", "InputOutput", "non-interactive", "one call writes the whole plan", variant="io"),
-    "io-p": _llm("io-p", "io", "InputOutput", "non-interactive",
+    "io": _llm("io", "direct", "InputOutput", "non-interactive", "one call writes the whole plan", variant="io"),
+    "io-p": _llm("io-p", "direct", "InputOutput", "non-interactive",
                  "I/O with action descriptions reworded for block-on-block moves", variant="io-p"),
-    "io-cot": _llm("io-cot", "io", "InputOutput", "non-interactive",
+    "io-cot": _llm("io-cot", "direct", "InputOutput", "non-interactive",
                    "I/O with step-by-step state tracking", variant="io-cot"),
-    "io-cot-p": _llm("io-cot-p", "io", "InputOutput", "non-interactive",
+    "io-cot-p": _llm("io-cot-p", "direct", "InputOutput", "non-interactive",
                      "I/O+CoT with reworded actions and the goal repeated after every step", variant="io-cot-p"),
     "classical": _classical("gbfs", "lmcut", name="classical"),
     "classical:astar-lmcut": _classical("astar", "lmcut"),
@@ -119,11 +123,104 @@ PLANNERS: dict[str, PlannerSpec] = {
 
 def spec(name: str) -> PlannerSpec:
     key = name.strip().lower()
-    if key not in PLANNERS:
-        close = difflib.get_close_matches(key, list(PLANNERS), n=1)
-        hint = f" (did you mean {close[0]}?)" if close else ""
-        raise UnknownPlannerError(f"unknown planner {name!r}{hint}; run 'qplan planners' for the list")
-    return PLANNERS[key]
+    if key in PLANNERS:
+        return PLANNERS[key]
+    if key in _RUNTIME:
+        return _RUNTIME[key]
+    found = plugin_specs()
+    if key in found:
+        return found[key]
+    close = difflib.get_close_matches(key, [*PLANNERS, *found], n=1)
+    hint = f" (did you mean {close[0]}?)" if close else ""
+    broken = [b for b in plugin_problems() if b.plugin.name.lower() == key]
+    if broken:
+        raise UnknownPlannerError(broken[0].line())
+    raise UnknownPlannerError(f"unknown planner {name!r}{hint}; run 'qplan planners' for the list")
+
+
+def all_specs() -> dict[str, PlannerSpec]:
+    """Built-in planners, then those of installed plugins (``qplan.planners`` entry points)."""
+    return {**PLANNERS, **plugin_specs(), **_RUNTIME}
+
+
+# Planner classes handed to the Python API in this process (qplan.solve(planner=MyPlanner)).
+_RUNTIME: dict[str, PlannerSpec] = {}
+
+
+def register(cls: type[Planner], name: str | None = None) -> PlannerSpec:
+    """Make a planner class usable by name in this process (threads, not worker processes)."""
+    reason = _not_a_planner(cls)
+    if reason:
+        raise UsageError(reason)
+    key = (name or getattr(cls, "name", None) or cls.__name__).strip().lower()
+    if key in PLANNERS:
+        raise UsageError(f"the name {key!r} is a built-in planner's; pass another name")
+    doc = (cls.__doc__ or "").strip().splitlines()
+    _RUNTIME[key] = PlannerSpec(name=key, module=cls.__module__, cls=cls.__qualname__, family="runtime",
+                                description=doc[0] if doc else "", package="(this program)")
+    _CLASSES[key] = cls
+    return _RUNTIME[key]
+
+
+_CLASSES: dict[str, type[Planner]] = {}
+
+
+def plugin_specs() -> dict[str, PlannerSpec]:
+    return _plugins()[0]
+
+
+def plugin_problems() -> list:
+    """The planner plugins that could not be used (qplan.core.plugins.Broken), one line each."""
+    return _plugins()[1]
+
+
+@functools.lru_cache(maxsize=1)
+def _plugins() -> tuple[dict[str, PlannerSpec], list]:
+    from qplan.core.plugins import PLANNERS as GROUP
+    from qplan.core.plugins import Broken, load_all
+
+    loaded, broken = load_all(GROUP)
+    specs: dict[str, PlannerSpec] = {}
+    for plugin, cls in loaded:
+        name = plugin.name.strip().lower()
+        reason = _not_a_planner(cls)
+        if reason is None and name in PLANNERS:
+            reason = f"the name {name!r} is a built-in planner's"
+        if reason is None and name in specs:
+            reason = f"the name {name!r} is taken by {specs[name].package}"
+        if reason:
+            broken.append(Broken(plugin, reason))
+            continue
+        module, _, attr = plugin.target.partition(":")
+        doc = (cls.__doc__ or "").strip().splitlines()
+        specs[name] = PlannerSpec(name=name, module=module.strip(), cls=attr.strip(),
+                                  family=str(getattr(cls, "family", "plugin")),
+                                  description=str(getattr(cls, "description", "") or (doc[0] if doc else "")),
+                                  package=plugin.package)
+    return specs, broken
+
+
+def _not_a_planner(cls: object) -> str | None:
+    """Why a plugin's object cannot be registered as a planner; None when it can."""
+    from qplan.planners.base import PlannerOptions
+
+    if not (isinstance(cls, type) and issubclass(cls, Planner)):
+        return f"{cls!r} is not a subclass of qplan.planners.base.Planner"
+    if not (isinstance(cls.Options, type) and issubclass(cls.Options, PlannerOptions)):
+        return f"{cls.__name__}.Options is not a subclass of qplan.planners.base.PlannerOptions"
+    if not isinstance(cls.problem_kinds, frozenset) or not cls.problem_kinds:
+        return f"{cls.__name__}.problem_kinds is not a non-empty frozenset"
+    if getattr(cls, "__abstractmethods__", None):
+        return f"{cls.__name__} does not implement {', '.join(sorted(cls.__abstractmethods__))}"
+    return None
+
+
+def forget_plugins() -> None:
+    """Look for planner plugins again (after a package was installed or removed)."""
+    from qplan.core.plugins import forget
+
+    forget()
+    _plugins.cache_clear()
 
 
 def create(name: str, options: Mapping[str, object] | None = None) -> Planner:
