@@ -117,7 +117,7 @@ def run_shipped(spec, shipped: ShippedProblem, domain_text: str | None, shared: 
     if shipped.named is not None:  # plugins: a served world or a plugin's URI
         from qplan.bench.served_runs import run_named
 
-        return run_named(spec, shipped, shared, store)
+        return run_named(spec, shipped, shared, run_options(spec, shared, store), error_result)
     started = time.time()
     with tempfile.TemporaryDirectory(prefix="qplan-run-") as tmp:
         folder = Path(tmp) / "problem" / shipped.folder

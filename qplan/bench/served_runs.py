@@ -19,10 +19,10 @@ def by_name(problem_path: str) -> bool:
     return served_url(problem_path) is not None or (not Path(problem_path).exists() and ":" in problem_path)
 
 
-def run_named(spec, shipped, shared: dict, store=None) -> dict:
-    """As executors.run_shipped, for a problem opened by name on the worker."""
+def run_named(spec, shipped, shared: dict, options, error_result) -> dict:
+    """As executors.run_shipped, for a problem opened by name on the worker (``options``: the
+    run's RunOptions; ``error_result``: the runner's record of a run that could not start)."""
     from qplan.bench.run import run_planner
-    from qplan.bench.runner import error_result, run_options
     from qplan.core.errors import QplanError
     from qplan.domains.load import load_problem
 
@@ -30,7 +30,7 @@ def run_named(spec, shipped, shared: dict, store=None) -> dict:
     trace_json = None
     try:
         problem = load_problem(shipped.named, None, shared.get("world", "auto"))
-        result, trace = run_planner(problem, spec.planner, run_options(spec, shared, store))
+        result, trace = run_planner(problem, spec.planner, options)
         trace_json = trace.model_dump_json()
     except QplanError as exc:
         result = error_result(spec, shipped.key, shipped.folder, None, shared, str(exc))

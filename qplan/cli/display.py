@@ -79,8 +79,15 @@ def summary_table(result: RunResult) -> Table:
         rows.append(("llm", f"{result.llm_calls} calls, {result.prompt_tokens}+{result.completion_tokens} tokens, {cost}"))
     if result.error:
         rows.append(("error", result.error))
-    rows.append(("time", f"{result.wall_s:.2f} s"))
+    rows.append(("time", f"{result.wall_s:.2f} s" + _split(result)))
     for key, value in rows:
         # Only the status cell carries markup; everything else is shown literally.
         table.add_row(key, value if key == "status" else escape(value))
     return table
+
+
+def _split(result) -> str:
+    """Where the time went: in the world model and in the language model."""
+    if result.world_s is None:
+        return ""
+    return f" (world model {result.world_s:.2f} s, language model {result.llm_s or 0.0:.2f} s)"

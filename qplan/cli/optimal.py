@@ -42,10 +42,12 @@ def optimal(
 
 def compute(paths: list[Path], time_limit: float, domain: Path | None = None, quiet: bool = False):
     """Used by ``qplan bench --optimal`` too: one line per problem as it is done."""
-    from qplan.domains.load import problem_files
+    from qplan.domains.load import find_domain, problem_files
     from qplan.domains.optimal import optimal_lengths
 
+    # Other worlds know their optimal lengths themselves (a plugin's world, the cooking tasks).
     files = [Path(p) for p in problem_files(list(paths)) if str(p).endswith(".pddl")]
+    pairs = [(f, Path(domain) if domain else find_domain(f)) for f in files]
 
     def say(found) -> None:
         if quiet:
@@ -55,4 +57,4 @@ def compute(paths: list[Path], time_limit: float, domain: Path | None = None, qu
         print(f"{found.problem}: {what}" + (" (cached)" if found.cached else f" ({found.seconds:.1f} s)"),
               flush=True)
 
-    return optimal_lengths(files, time_limit, domain, on_done=say)
+    return optimal_lengths(pairs, time_limit, on_done=say)

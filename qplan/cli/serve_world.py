@@ -40,7 +40,7 @@ def serve_world(
     import uvicorn
 
     try:
-        sock = socket.create_server((host, port), reuse_port=False)
+        sock = _listen(host, port)
     except OSError as exc:
         raise UsageError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
     where = f"http://{host}:{sock.getsockname()[1]}"
@@ -53,3 +53,22 @@ def serve_world(
     finally:
         sock.close()
     sys.stdout.flush()
+
+
+def _listen(host: str, port: int) -> socket.socket:
+    """A listening socket whose connections send small replies at once.
+
+    asyncio turns Nagle's algorithm off only on sockets made with proto=IPPROTO_TCP; with the
+    default proto 0 every reply written in two parts waited for the client's delayed ACK
+    (about 40 ms a request on Linux).
+    """
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind((host, port))
+        sock.listen(128)
+    except OSError:
+        sock.close()
+        raise
+    return sock

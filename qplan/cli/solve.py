@@ -16,7 +16,8 @@ from qplan.core.defaults import DEFAULT_BUDGET
 
 @clean_exit
 def solve(
-    problem: Annotated[Path, typer.Argument(help="PDDL problem file.")],
+    problem: Annotated[Path, typer.Argument(help="Problem file, a world plugin's problem, or a served world's "
+                                            "URL (http://HOST:PORT, see 'qplan serve-world').")],
     planner: opt.Planner = "classical",
     domain: opt.DomainFile = None,
     budget: opt.Budget = DEFAULT_BUDGET,
@@ -90,7 +91,7 @@ def solve(
     else:
         print(f"{result.status} success={str(result.success).lower()} wmq={result.wmq} "
               f"budget={result.budget} plan_length={result.plan_length} plan_cost={result.plan_cost} "
-              f"world={result.world_model}")
+              f"world={result.world_model} world_s={result.world_s:.3f} llm_s={result.llm_s:.3f}")
         for action in result.plan:
             print(action)
     if trace_error:

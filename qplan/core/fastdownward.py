@@ -30,7 +30,7 @@ HEURISTICS = {"lmcut": "lmcut()", "ff": "ff()", "cg": "cg()", "blind": "blind()"
 _SOLVED = {0, 1, 2, 3}
 _UNSOLVABLE = {10, 11}
 _INPUT_ERRORS = {30, 31, 33, 36}
-_OUT_OF_TIME = {21, 23, 24}
+_OUT_OF_TIME = {21, 23, 24, 232}  # 232: a component killed by SIGXCPU (its CPU limit), as 256 - 24
 # Progress lines: "[g=3, 17 evaluated, 4 expanded, ...]" and "f = 5, 17 evaluated, ...".
 _EVALUATED = re.compile(r"\b(\d+) evaluated\b")
 _UNSUPPORTED = 34  # the search or heuristic cannot handle the task (lmcut and conditional effects)

@@ -138,8 +138,8 @@ class TimedWorld:
         self.world = world
         self.seconds = 0.0
         self.calls = 0
-        self.name = world.name
-        self.style = world.style
+        self.name = getattr(world, "name", type(world).__name__)
+        self.style = getattr(world, "style", "generic")  # test doubles may leave it out
 
     def _timed(self, method: str, *args):
         started = perf_counter()

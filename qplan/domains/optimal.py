@@ -73,17 +73,12 @@ def _write_sidecar(path: Path, entries: dict) -> None:
     os.replace(tmp, path)
 
 
-def optimal_lengths(problems: list[Path], time_limit_s: float, domain: Path | None = None,
-                    on_done=None) -> list[Optimum]:
-    """Solve each PDDL problem optimally (or read the answer its sidecar keeps)."""
+def optimal_lengths(problems: list[tuple[Path, Path]], time_limit_s: float, on_done=None) -> list[Optimum]:
+    """Solve each PDDL (problem, domain) optimally, or read the answer its sidecar keeps."""
     from qplan.core.fastdownward import TimeLimitReached, run_fd
-    from qplan.domains.load import find_domain
 
     out = []
-    for problem in problems:
-        if problem.suffix.lower() != ".pddl":
-            continue  # optimal lengths of other worlds come from the worlds themselves
-        dom = domain or find_domain(problem)
+    for problem, dom in problems:
         key = problem_digest(problem, dom)
         side = sidecar_of(problem)
         entries = read_sidecar(side)

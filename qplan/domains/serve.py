@@ -8,9 +8,9 @@ out (or one from before a restart) is answered with 404 and ``unknown_state``.
 
 from __future__ import annotations
 
+import asyncio
 import secrets
 import threading
-import time
 from collections.abc import Hashable
 
 from qplan.core.errors import ActionSyntaxError, InvalidAction, MissingDependencyError, UsageError
@@ -56,7 +56,7 @@ def build_app(problem: LoadedProblem, token: str, delay_s: float = 0.0):
     """The application serving ``problem``'s world; ``delay_s`` is added to every step (a
     stand-in for a simulator whose transitions take time)."""
     try:
-        from fastapi import Body, FastAPI, Request
+        from fastapi import FastAPI
         from fastapi.responses import JSONResponse
     except ImportError:
         raise MissingDependencyError("qplan serve-world needs FastAPI and uvicorn: pip install 'qplan[serve]' "
@@ -65,31 +65,49 @@ def build_app(problem: LoadedProblem, token: str, delay_s: float = 0.0):
         raise UsageError("the world server needs a token")
     world = problem.world
     table = StateTable()
-    lock = threading.Lock()  # world models are not assumed to be thread-safe
     expected = f"Bearer {token}".encode()
 
     def entry(state: Hashable) -> dict:
-        with lock:
-            return {"state": table.token(state), "facts": list(world.state_facts(state)),
-                    "valid_actions": list(world.valid_actions(state)), "goal": bool(world.is_goal(state)),
-                    "unmet": list(world.unmet_goals(state))}
+        return {"state": table.token(state), "facts": list(world.state_facts(state)),
+                "valid_actions": list(world.valid_actions(state)), "goal": bool(world.is_goal(state)),
+                "unmet": list(world.unmet_goals(state))}
 
-    with lock:
-        initial = world.initial_state()
-        info = {"protocol": PROTOCOL, "name": world.name, "style": getattr(world, "style", "generic"),
-                "key": problem.key, "domain_name": problem.domain_name, "optimal_length": problem.optimal_length,
-                "kind": problem.kind, "backend": problem.backend, "problem_sha256": _digest(problem),
-                "goal_text": world.describe_goal(), "goal_facts": list(world.goal_facts()),
-                "objects": list(world.objects()), "action_names": list(world.action_names())}
+    initial = world.initial_state()
+    info = {"protocol": PROTOCOL, "name": world.name, "style": getattr(world, "style", "generic"),
+            "key": problem.key, "domain_name": problem.domain_name, "optimal_length": problem.optimal_length,
+            "kind": problem.kind, "backend": problem.backend, "problem_sha256": _digest(problem),
+            "goal_text": world.describe_goal(), "goal_facts": list(world.goal_facts()),
+            "objects": list(world.objects()), "action_names": list(world.action_names())}
 
     app = FastAPI(title=f"qplan world: {problem.key}", docs_url=None, redoc_url=None, openapi_url=None)
 
-    @app.middleware("http")
-    async def check_token(request: Request, call_next):
-        given = request.headers.get("authorization", "").encode()
-        if not secrets.compare_digest(given, expected):
-            return JSONResponse({"error": "wrong or missing token"}, status_code=401)
-        return await call_next(request)
+    # Handlers are coroutines on one event loop: world calls are quick and never run two at
+    # once, and a --delay sleeps without holding anyone else up.
+    def route(path: str):
+        def register(handler):
+            async def endpoint(request):  # a plain Starlette route: no FastAPI parameter parsing
+                given = request.headers.get("authorization", "").encode()
+                if not secrets.compare_digest(given, expected):
+                    return JSONResponse({"error": "wrong or missing token"}, status_code=401)
+                try:
+                    body = await request.json()
+                except ValueError:
+                    return JSONResponse({"error": "the request body is not JSON"}, status_code=400)
+                if not isinstance(body, dict):
+                    return JSONResponse({"error": "the request body is not a JSON object"}, status_code=400)
+                try:
+                    answer = handler(body)
+                    if hasattr(answer, "__await__"):
+                        answer = await answer
+                except _UnknownState as exc:
+                    return JSONResponse({"unknown_state": True, "error": f"no state {exc.token!r} was handed out "
+                                         "by this server"}, status_code=404)
+                return JSONResponse(answer)
+
+            app.router.add_route(path, endpoint, methods=["POST"])
+            return handler
+
+        return register
 
     def known(token_value: object) -> Hashable:
         state = table.state(token_value)
@@ -97,59 +115,47 @@ def build_app(problem: LoadedProblem, token: str, delay_s: float = 0.0):
             raise _UnknownState(token_value)
         return state
 
-    @app.exception_handler(_UnknownState)
-    async def unknown_state(_request: Request, exc: _UnknownState):
-        return JSONResponse({"unknown_state": True, "error": f"no state {exc.token!r} was handed out by "
-                             "this server"}, status_code=404)
-
-    @app.post("/v1/world")
-    def world_info(body: dict = Body(default={})) -> dict:
+    @route("/v1/world")
+    def world_info(body: dict) -> dict:
         return {**info, "initial": entry(initial), "states_known": len(table)}
 
-    @app.post("/v1/state")
-    def state_info(body: dict = Body(...)) -> dict:
+    @route("/v1/state")
+    def state_info(body: dict) -> dict:
         return entry(known(body.get("state")))
 
-    @app.post("/v1/step")
-    def step(body: dict = Body(...)) -> dict:
+    @route("/v1/step")
+    async def step(body: dict) -> dict:
         state = known(body.get("state"))
         if delay_s:
-            time.sleep(delay_s)
+            await asyncio.sleep(delay_s)
         try:
-            with lock:
-                nxt = world.step(state, str(body.get("action", "")))
+            nxt = world.step(state, str(body.get("action", "")))
         except InvalidAction as exc:
             return {"refused": str(exc)}
         return {"next": entry(nxt)}
 
-    @app.post("/v1/describe")
-    def describe(body: dict = Body(...)) -> dict:
-        state = known(body.get("state"))
-        with lock:
-            return {"text": world.describe_state(state)}
+    @route("/v1/describe")
+    def describe(body: dict) -> dict:
+        return {"text": world.describe_state(known(body.get("state")))}
 
-    @app.post("/v1/domain")
-    def domain(body: dict = Body(default={})) -> dict:
-        with lock:
-            return {"text": world.describe_domain(str(body.get("variant", "")))}
+    @route("/v1/domain")
+    def domain(body: dict) -> dict:
+        return {"text": world.describe_domain(str(body.get("variant", "")))}
 
-    @app.post("/v1/parse")
-    def parse(body: dict = Body(...)) -> dict:
+    @route("/v1/parse")
+    def parse(body: dict) -> dict:
         try:
-            with lock:
-                return {"action": world.parse_action(str(body.get("text", "")))}
+            return {"action": world.parse_action(str(body.get("text", "")))}
         except ActionSyntaxError as exc:
             return {"syntax_error": str(exc)}
 
-    @app.post("/v1/find")
-    def find(body: dict = Body(...)) -> dict:
-        with lock:
-            return {"actions": list(world.find_actions(str(body.get("text", ""))))}
+    @route("/v1/find")
+    def find(body: dict) -> dict:
+        return {"actions": list(world.find_actions(str(body.get("text", ""))))}
 
-    @app.post("/v1/paper")
-    def paper(body: dict = Body(...)) -> dict:
-        with lock:
-            return {"text": world.paper_action_form(str(body.get("action", "")))}
+    @route("/v1/paper")
+    def paper(body: dict) -> dict:
+        return {"text": world.paper_action_form(str(body.get("action", "")))}
 
     return app
 

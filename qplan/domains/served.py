@@ -109,7 +109,12 @@ class ServedWorld:
 
     def _http(self):
         if self._client is None:
-            self._client = self._httpx.Client(timeout=self.timeout_s,
+            import socket
+
+            # Requests go out as headers then body: without TCP_NODELAY the body would wait
+            # for the server's delayed ACK.
+            transport = self._httpx.HTTPTransport(socket_options=[(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)])
+            self._client = self._httpx.Client(timeout=self.timeout_s, transport=transport, trust_env=False,
                                               headers={"Authorization": f"Bearer {self._token}"})
         return self._client
 

@@ -42,6 +42,10 @@ class Row:
     mean_wmq_capped: float | None = None  # failures counted at the budget, as the paper's main text
     success_low: float = 0.0  # Wilson 95 % interval of the success rate
     success_high: float = 1.0
+    # Mean seconds per run inside the world model and waiting for the language model (None when
+    # no run of the group measured them).
+    mean_world_s: float | None = None
+    mean_llm_s: float | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -95,6 +99,8 @@ def row(key: tuple[str, str, str], runs: list[RunResult]) -> Row:
         budget=budgets.pop() if len(budgets) == 1 else None,
         mean_plan_length=_mean([r.plan_length for r in runs if r.success]),
         mean_plan_cost=_mean([r.plan_length if r.plan_cost is None else r.plan_cost for r in runs if r.success]),
+        mean_world_s=_mean([r.world_s for r in runs if r.world_s is not None]),
+        mean_llm_s=_mean([r.llm_s for r in runs if r.llm_s is not None]),
     )
 
 

@@ -29,10 +29,12 @@ COLUMNS = [
     ("cost_usd", "cost USD", "total cost of the group; 'unknown' when any call's price is not known"),
     ("mean_plan_length", "plan length", "mean length of the plans of successful runs"),
     ("mean_plan_cost", "plan cost", "mean total action cost of those plans (the length in unit-cost domains)"),
+    ("mean_world_s", "world s", "mean seconds per run inside the world model (queries, tests, descriptions)"),
+    ("mean_llm_s", "llm s", "mean seconds per run waiting for the language model"),
 ]
 # The default terminal table: what matters first, dropped from the end until it fits.
 COMPACT = ["domain", "planner", "budget", "runs", "success", "mean_wmq", "mean_wmq_capped", "optimality",
-           "mean_llm_calls", "mean_prompt_tokens", "cost_usd"]
+           "mean_llm_calls", "mean_prompt_tokens", "cost_usd", "mean_world_s", "mean_llm_s"]
 ESSENTIAL = 6  # domain, planner, budget, runs, success, mean WMQ: never dropped
 
 
@@ -50,6 +52,8 @@ def cell(row: Row, name: str) -> str:
         return f"{value:.3f}"
     if name in ("mean_wmq", "median_wmq", "mean_llm_calls", "mean_wmq_capped", "mean_plan_length", "mean_plan_cost"):
         return f"{value:.2f}"
+    if name in ("mean_world_s", "mean_llm_s"):
+        return f"{value:.3f}"
     if name in ("mean_prompt_tokens", "mean_completion_tokens"):
         return f"{value:.0f}"
     if name == "cost_usd":
