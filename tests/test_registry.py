@@ -17,6 +17,7 @@ from qplan.llm.fake import scripted
 from qplan.planners import registry
 from tests.conftest import DOMAINS
 from tests.planner_helpers import counts_agree, small_problem
+from tests.plugin_helpers import TILES, example_installed, example_planners
 
 COOKING = DOMAINS / "cooking" / "base_cook.json"
 
@@ -112,11 +113,26 @@ def problems(tmp_path):
     return {"blocksworld": small_problem(tmp_path), "cooking": load_problem(COOKING)}
 
 
-@pytest.mark.parametrize("name", sorted(registry.PLANNERS))
+def plugin_problems(tmp_path):
+    """With the example plugin installed: its own world beside the built-in ones."""
+    return {**problems(tmp_path), "tiles": load_problem(TILES / "p01.tiles")}
+
+
+# Plugin planners (the example package's) go through the same checks as the built-in ones.
+@pytest.mark.parametrize("name", sorted(registry.PLANNERS) + example_planners())
 def test_every_planner_solves_small_problems_and_its_plan_replays(tmp_path, name):
+    if name in registry.PLANNERS:
+        check_planner(tmp_path, name, problems(tmp_path))
+        return
+    with example_installed(tmp_path):
+        check_planner(tmp_path, name, plugin_problems(tmp_path))
+        assert registry.spec(name).package == "qplan-tiles"
+
+
+def check_planner(tmp_path, name, problems):
     spec = registry.spec(name)
     ran = 0
-    for kind, problem in problems(tmp_path).items():
+    for kind, problem in problems.items():
         planner = spec.create()
         if planner.cannot_run(problem.kind, "fake/guide"):
             with pytest.raises(UsageError):
