@@ -46,13 +46,16 @@ def free_ports(count: int) -> list[int]:
 
 
 @contextmanager
-def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | None = None) -> Iterator[Head]:
+def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | None = None,
+              python: Path | None = None) -> Iterator[Head]:
+    """``python``: the interpreter of another environment, whose workers then run in it."""
     token = secrets.token_hex(32)
     temp = Path(tempfile.mkdtemp(prefix="qpr", dir="/tmp"))  # short: Ray's socket paths have a length limit
     gcs, client, agent, agent_grpc, env_agent, metrics, dashboard, node, objects = free_ports(9)
     log = (temp / "ray-start.log").open("w")
+    ray = [str(python), "-m", "ray.scripts.scripts"] if python else [str(RAY)]
     proc = subprocess.Popen(
-        [str(RAY), "start", "--head", "--block", "--node-ip-address", "127.0.0.1", "--port", str(gcs),
+        [*ray, "start", "--head", "--block", "--node-ip-address", "127.0.0.1", "--port", str(gcs),
          "--num-cpus", str(cpus), "--num-gpus", "0", "--include-dashboard=false", "--disable-usage-stats",
          "--object-store-memory", str(object_store_mb * 1024 * 1024), "--temp-dir", str(temp / "r"),
          "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
