@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	  || echo "make install: could not install chromium; the HTML-in-a-browser tests will skip" >&2
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray,serve]'
 	touch $(STAMP)
 
 test: install
