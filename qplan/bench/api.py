@@ -24,9 +24,9 @@ def _problem(problem, domain, world: str):
         return problem
     if isinstance(problem, str | Path):
         return load_problem(problem, domain, world)
-    from qplan.domains.plugins import WORLD_METHODS
+    from qplan.domains.plugins import CORE_METHODS
 
-    missing = [m for m in WORLD_METHODS if not callable(getattr(problem, m, None))]
+    missing = [m for m in CORE_METHODS if not callable(getattr(problem, m, None))]
     if missing:
         from qplan.core.errors import UsageError
 

@@ -16,7 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from qplan.core.digest import problem_digest
+import hashlib
 from qplan.core.errors import InputFileError, PlannerFailure, QplanError
 
 SIDECAR = "qplan-optimal.json"
@@ -33,6 +33,17 @@ class Optimum:
     time_limit_s: float
     cached: bool = False
     error: str | None = None
+
+
+def content_key(problem: Path, domain: Path | None) -> str:
+    """SHA-256 (16 hex digits) of the problem and domain files, read now: the run digest's
+    formula (qplan.core.digest), without its per-path memory, since a file edited in place
+    must not keep its old length."""
+    h = hashlib.sha256(Path(problem).read_bytes())
+    h.update(b"\0domain\0")
+    if domain:
+        h.update(Path(domain).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def sidecar_of(problem: Path) -> Path:
@@ -56,7 +67,7 @@ def cached_length(problem: Path, domain: Path | None) -> int | None:
     if not path.is_file():
         return None
     try:
-        entry = read_sidecar(path).get(problem_digest(problem, domain))
+        entry = read_sidecar(path).get(content_key(problem, domain))
     except (InputFileError, OSError):
         return None
     if isinstance(entry, dict) and entry.get("status") == "optimal" and isinstance(entry.get("length"), int):
@@ -79,7 +90,7 @@ def optimal_lengths(problems: list[tuple[Path, Path]], time_limit_s: float, on_d
 
     out = []
     for problem, dom in problems:
-        key = problem_digest(problem, dom)
+        key = content_key(problem, dom)
         side = sidecar_of(problem)
         entries = read_sidecar(side)
         entry = entries.get(key)

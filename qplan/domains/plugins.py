@@ -20,6 +20,8 @@ from qplan.core.world import WorldModel
 WORLD_METHODS = ("initial_state", "is_goal", "valid_actions", "step", "parse_action", "find_actions",
                  "action_names", "objects", "paper_action_form", "state_facts", "goal_facts", "unmet_goals",
                  "describe_state", "describe_goal", "describe_domain")
+# What the oracle and the plan check use; the rest is read by planners that prompt a model.
+CORE_METHODS = ("initial_state", "is_goal", "valid_actions", "step", "parse_action", "state_facts", "unmet_goals")
 
 
 @dataclass(frozen=True)
