@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import socket
 import sys
 from typing import Annotated
 
@@ -55,13 +54,15 @@ def serve_world(
     sys.stdout.flush()
 
 
-def _listen(host: str, port: int) -> socket.socket:
+def _listen(host: str, port: int):
     """A listening socket whose connections send small replies at once.
 
     asyncio turns Nagle's algorithm off only on sockets made with proto=IPPROTO_TCP; with the
     default proto 0 every reply written in two parts waited for the client's delayed ACK
     (about 40 ms a request on Linux).
     """
+    import socket
+
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     try:
