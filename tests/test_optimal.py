@@ -49,9 +49,9 @@ def test_optimal_lengths_match_the_shipped_ones_and_are_cached_by_content(tmp_pa
 def test_a_problem_past_the_time_limit_says_so_and_is_kept_as_such(tmp_path):
     folder = folder_of(tmp_path)
     blocks = [f"b{i}" for i in range(22)]  # reversing a 22-block tower: far beyond a second of A*
-    init = " ".join([f"(on {a} {b})" for a, b in zip(blocks, blocks[1:])] + [f"(ontable {blocks[-1]})",
+    init = " ".join([f"(on {a} {b})" for a, b in zip(blocks, blocks[1:], strict=False)] + [f"(ontable {blocks[-1]})",
                                                                             f"(clear {blocks[0]})", "(handempty)"])
-    goal = " ".join(f"(on {b} {a})" for a, b in zip(blocks, blocks[1:]))
+    goal = " ".join(f"(on {b} {a})" for a, b in zip(blocks, blocks[1:], strict=False))
     (folder / "tower.pddl").write_text(f"(define (problem tower) (:domain blocksworld) (:objects {' '.join(blocks)})"
                                        f" (:init {init}) (:goal (and {goal})))")
     out = runner.invoke(app, ["optimal", str(folder), "--time-limit", "1"])
@@ -73,5 +73,5 @@ def test_bench_optimal_fills_the_optimality_column(tmp_path):
     report = runner.invoke(app, ["report", str(tmp_path / "run"), "--format", "csv"])
     assert report.exit_code == 0, report.stderr
     head, values = report.stdout.splitlines()[:2]
-    table = dict(zip(head.split(","), values.split(",")))
+    table = dict(zip(head.split(","), values.split(","), strict=True))
     assert float(table["optimality"]) == 1.0 and float(table["mean_world_s"]) > 0 and "mean_llm_s" in table

@@ -7,9 +7,9 @@ import typer
 from qplan.cli import llm
 from qplan.cli.bench import bench
 from qplan.cli.generate import generate
+from qplan.cli.optimal import optimal
 from qplan.cli.planners import planners
 from qplan.cli.replay import replay
-from qplan.cli.optimal import optimal
 from qplan.cli.report import report
 from qplan.cli.serve_world import serve_world
 from qplan.cli.solve import solve

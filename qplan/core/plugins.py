@@ -9,7 +9,7 @@ kept as a one-line problem beside the others, never an exception that stops them
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 WORLDS = "qplan.worlds"
 PLANNERS = "qplan.planners"
@@ -43,7 +43,7 @@ class Broken:
                 f"{self.plugin.target}) could not be loaded: {self.reason}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def declared(group: str) -> tuple[Plugin, ...]:
     """Every entry point of ``group`` in the installed packages, sorted by name then package."""
     from importlib.metadata import distributions

@@ -9,6 +9,7 @@ limit it had, and is tried again only under a longer limit.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -16,7 +17,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import hashlib
 from qplan.core.errors import InputFileError, PlannerFailure, QplanError
 
 SIDECAR = "qplan-optimal.json"

@@ -31,8 +31,14 @@ import threading
 import time
 from collections.abc import Hashable
 
-from qplan.core.errors import (ActionSyntaxError, InvalidAction, MissingDependencyError, UsageError,
-                               WorldAuthError, WorldServiceError)
+from qplan.core.errors import (
+    ActionSyntaxError,
+    InvalidAction,
+    MissingDependencyError,
+    UsageError,
+    WorldAuthError,
+    WorldServiceError,
+)
 
 PROTOCOL = 1
 TOKEN_VAR = "QPLAN_WORLD_TOKEN"
