@@ -23,7 +23,7 @@ runner = CliRunner()
 def comparable(path):
     rows = []
     for r in iter_results(path):
-        d = r.model_dump(exclude={"wall_s", "run_id"})  # run ids are unique per run
+        d = r.model_dump(exclude={"wall_s", "world_s", "llm_s", "run_id"})  # times vary; run ids are unique per run
         d["search_stats"] = (d["search_stats"] or {}) and {k: v for k, v in d["search_stats"].items()
                                                             if k != "search_time_s"}
         rows.append(json.dumps(d, sort_keys=True))

@@ -13,7 +13,7 @@ from tests.conftest import DOMAINS
 
 
 def _same(one: RunResult, other: RunResult) -> bool:
-    drop = {"wall_s", "search_stats", "run_id", "trace_file"}  # a fresh id each run; the file is the driver's
+    drop = {"wall_s", "world_s", "llm_s", "search_stats", "run_id", "trace_file"}  # a fresh id each run; the file is the driver's
     return one.model_dump(exclude=drop) == other.model_dump(exclude=drop)
 
 

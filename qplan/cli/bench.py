@@ -27,7 +27,8 @@ def _ints(text: str) -> list[int]:
 
 @clean_exit
 def bench(
-    problems: Annotated[list[Path], typer.Argument(help="Problem files or folders (PlanBench folders work too).")],
+    problems: Annotated[list[Path], typer.Argument(help="Problem files or folders (PlanBench folders work too), "
+                                                   "plugin URIs, or served worlds (http://HOST:PORT).")],
     planner: Annotated[str, typer.Option("--planner", "-p", help="Planners, comma-separated; see 'qplan planners'.")],
     out: Annotated[Path, typer.Option("--out", help="Run folder: results.jsonl, traces/, run.json.")] = Path("runs/bench"),
     model: opt.Model = None,
