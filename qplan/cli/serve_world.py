@@ -36,7 +36,12 @@ def serve_world(
     opt.choice(world, WORLDS, "world model")
     loaded = load_problem(problem, domain, world)
     app = build_app(loaded, token, delay_s=delay)
-    import uvicorn
+    try:
+        import uvicorn
+    except ImportError:
+        from qplan.core.errors import MissingDependencyError
+
+        raise MissingDependencyError("qplan serve-world needs uvicorn: pip install 'qplan[serve]'") from None
 
     try:
         sock = _listen(host, port)
