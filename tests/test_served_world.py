@@ -44,6 +44,7 @@ def token(monkeypatch):
     return TOKEN
 
 
+@pytest.mark.slow  # starts a server process (seconds of imports)
 def test_a_served_world_gives_the_in_process_results_and_times_every_query(tmp_path, token):
     from qplan.api import solve_with_trace
 
@@ -60,6 +61,7 @@ def test_a_served_world_gives_the_in_process_results_and_times_every_query(tmp_p
     assert code == 0 and row["plan"] == local[0].plan and row["world_s"] > 0, err
 
 
+@pytest.mark.slow  # starts a server process (seconds of imports)
 def test_an_llm_planner_reads_descriptions_over_http_and_plans_the_same(tmp_path, token):
     from qplan.api import solve
     from qplan.llm.fake import scripted
@@ -77,6 +79,7 @@ def test_an_llm_planner_reads_descriptions_over_http_and_plans_the_same(tmp_path
     assert remote.success and remote.wmq == len(PLAN) and remote.llm_s is not None
 
 
+@pytest.mark.slow  # starts a server process (seconds of imports)
 def test_bench_on_a_url_runs_and_resumes(tmp_path, token):
     problem = small(tmp_path)
     with serving(problem) as served:
@@ -98,6 +101,7 @@ def test_the_server_refuses_to_start_without_a_token(tmp_path):
     assert done.stderr.strip().splitlines() == [done.stderr.strip()] and "QPLAN_WORLD_TOKEN" in done.stderr
 
 
+@pytest.mark.slow  # starts a server process (seconds of imports)
 def test_a_wrong_token_is_refused_in_one_line(tmp_path):
     with serving(small(tmp_path)) as served:
         code, row, err = solve_json(served.url, "--planner", "bfs", QPLAN_WORLD_TOKEN="not-the-token")
@@ -107,6 +111,7 @@ def test_a_wrong_token_is_refused_in_one_line(tmp_path):
     assert missing.returncode == 2 and "QPLAN_WORLD_TOKEN" in missing.stderr
 
 
+@pytest.mark.slow  # starts a server process (seconds of imports)
 def test_a_slow_server_past_the_timeout_is_an_infrastructure_error(tmp_path):
     with serving(small(tmp_path), "--delay", "3") as served:
         started = time.monotonic()
