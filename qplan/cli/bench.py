@@ -97,8 +97,14 @@ def bench(
     from qplan.cli.progress import BenchProgress
 
     progress = BenchProgress()
-    with progress:
-        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start, on_launch=progress.launch)
+    from qplan.core.errors import WorldServiceError
+
+    try:
+        with progress:
+            outcome = Bench(config).run(on_result=progress.update, on_start=progress.start,
+                                        on_launch=progress.launch)
+    except WorldServiceError as exc:  # a served world went away between runs
+        raise fail(f"{exc}; the finished runs are kept: rerun the same command to resume", exc.exit_code) from None
     tally = outcome.tally
     if tally.done == 0 and tally.skipped == tally.total and not outcome.interrupted:
         print(f"nothing left to run: all {count_of(tally.total, 'run')} are already in {outcome.results_path}")
