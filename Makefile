@@ -59,6 +59,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python sas_world.py
 	cd benchmarks && ../$(BIN)/python readme_local_example.py --demo
 	cd benchmarks && ../$(BIN)/python ray_executor.py
+	cd benchmarks && ../$(BIN)/python served_world.py
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks
