@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 	  || echo "make install: could not install chromium; the HTML-in-a-browser tests will skip" >&2
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray,serve]'
 	touch $(STAMP)
 
 # The suite spreads over every core (pytest-xdist); a test file's tests stay in one worker, so a
@@ -66,6 +66,7 @@ bench: install
 	cd benchmarks && ../$(BIN)/python sas_world.py
 	cd benchmarks && ../$(BIN)/python readme_local_example.py --demo
 	cd benchmarks && ../$(BIN)/python ray_executor.py
+	cd benchmarks && ../$(BIN)/python served_world.py
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks

@@ -19,7 +19,7 @@ from pathlib import Path
 import qplan
 from qplan.bench.plan import RunSpec, planner_options_for
 from qplan.bench.run import RunOptions, run_planner
-from qplan.core.errors import InputFileError, QplanError
+from qplan.core.errors import InputFileError, QplanError, WorldServiceError
 from qplan.core.records import RunResult
 from qplan.core.settings import RunSettings
 from qplan.planners import registry
@@ -37,6 +37,7 @@ class ShippedProblem:
     optimal_length: int | None
     domain_name: str | None  # the domain's file name
     domain_text: str | None = None
+    named: str | None = None  # a served world's URL or a plugin's URI: opened by the worker itself
 
 
 @dataclass(frozen=True)
@@ -60,10 +61,21 @@ def make_job(spec: RunSpec, settings: RunSettings, api_key: str | None = None) -
     return Job(spec, ship(spec), settings.model_dump(mode="json"), api_key)
 
 
+def by_name(problem_path: str) -> bool:
+    """Whether the problem is named by a URL or a URI rather than a file the driver reads."""
+    from qplan.core.urls import served_url
+
+    return served_url(problem_path) is not None or (not Path(problem_path).exists() and ":" in problem_path)
+
+
 def ship(spec: RunSpec) -> ShippedProblem:
-    """The problem of a run and its domain's text, read on the driver."""
+    """The problem of a run and its domain's text, read on the driver (a served world or a
+    plugin's URI travels as its name)."""
     from qplan.domains.load import known_optimal_length, problem_key
 
+    if by_name(spec.problem_path):
+        return ShippedProblem(key=spec.problem_path, folder=spec.domain or "served", name="", text="",
+                              optimal_length=None, domain_name=None, named=spec.problem_path)
     path = Path(spec.problem_path)
     if not path.exists() and path.with_suffix(".json").is_file():
         path = path.with_suffix(".json")  # a cooking task named without its suffix
@@ -114,9 +126,36 @@ def error_result(job: Job, domain: str, world: str | None, error: str) -> RunRes
 
 def run_job(job: Job, store=None) -> dict:
     """Run one job in a scratch folder: the result and trace as JSON, and when and where it ran."""
+    started = time.time()
+    if job.problem.named is not None:
+        result, trace_json = _run_named(job, store)
+    else:
+        result, trace_json = _run_from_text(job, store)
+    return {"result": result.model_dump_json(), "trace": trace_json, "started": started, "ended": time.time(),
+            "pid": os.getpid(), "host": socket.gethostname()}
+
+
+def _run_named(job: Job, store) -> tuple[RunResult, str | None]:
+    """A problem the worker opens by its name: it connects to the server, or asks its plugin."""
     from qplan.domains.load import load_problem
 
-    started = time.time()
+    shipped = job.problem
+    try:
+        options = run_options(job, store)
+        problem = load_problem(shipped.named, None, options.world)
+        result, trace = run_planner(problem, job.spec.planner, options)
+    except QplanError as exc:
+        result = error_result(job, shipped.folder, None, str(exc))
+        if isinstance(exc, WorldServiceError):  # the server is gone: retried on resume
+            result.failure_mode = "infrastructure"
+        return result, None
+    result.trace_file = trace_file(job.spec)
+    return result, trace.model_dump_json()
+
+
+def _run_from_text(job: Job, store) -> tuple[RunResult, str | None]:
+    from qplan.domains.load import load_problem
+
     shipped, spec = job.problem, job.spec
     with tempfile.TemporaryDirectory(prefix="qplan-run-") as tmp:
         folder = Path(tmp) / "problem" / shipped.folder
@@ -147,5 +186,4 @@ def run_job(job: Job, store=None) -> dict:
             trace.config.problem_path = spec.problem_path
             trace.config.domain_path = spec.domain_path
             trace_json = trace.model_dump_json()
-    return {"result": result.model_dump_json(), "trace": trace_json, "started": started, "ended": time.time(),
-            "pid": os.getpid(), "host": socket.gethostname()}
+    return result, trace_json

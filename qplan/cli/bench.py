@@ -27,7 +27,8 @@ def _ints(text: str) -> list[int]:
 
 @clean_exit
 def bench(
-    problems: Annotated[list[Path], typer.Argument(help="Problem files or folders (PlanBench folders work too).")],
+    problems: Annotated[list[Path], typer.Argument(help="Problem files or folders (PlanBench folders work too), "
+                                                   "plugin URIs, or served worlds (http://HOST:PORT).")],
     planner: Annotated[str, typer.Option("--planner", "-p", help="Planners, comma-separated; see 'qplan planners'.")],
     out: Annotated[Path, typer.Option("--out", help="Run folder: results.jsonl, traces/, run.json.")] = Path("runs/bench"),
     model: opt.Model = None,
@@ -60,6 +61,10 @@ def bench(
     concurrency: Annotated[int | None, typer.Option("--concurrency", min=1, help="Model calls in flight per provider, across all workers.")] = None,
     rpm: Annotated[int | None, typer.Option("--rpm", min=1, help="Requests per minute per provider, across all workers.")] = None,
     tpm: Annotated[int | None, typer.Option("--tpm", min=1, help="Tokens per minute per provider, across all workers.")] = None,
+    optimal: Annotated[bool, typer.Option("--optimal", help="First compute the optimal plan lengths of the PDDL "
+                                          "problems (as 'qplan optimal' does; cached beside them).")] = False,
+    optimal_time_limit: Annotated[float, typer.Option("--optimal-time-limit", min=1,
+                                                      help="Seconds per problem for --optimal.")] = 60.0,
 ) -> None:
     """Run every planner on every problem with every seed; rerun the same command to resume."""
     from qplan.bench import executors
@@ -86,11 +91,22 @@ def bench(
     if dry_run:
         _dry_run(config, plan_runs(config))
         return
+    if optimal:
+        from qplan.cli.optimal import compute
+
+        compute([p for p in problems if "://" not in str(p) and ":/" not in str(p)], optimal_time_limit,
+                domain)
     from qplan.cli.progress import BenchProgress
 
     progress = BenchProgress()
-    with progress:
-        outcome = Bench(config).run(on_result=progress.update, on_start=progress.start, on_launch=progress.launch)
+    from qplan.core.errors import WorldServiceError
+
+    try:
+        with progress:
+            outcome = Bench(config).run(on_result=progress.update, on_start=progress.start,
+                                        on_launch=progress.launch)
+    except WorldServiceError as exc:  # a served world went away between runs
+        raise fail(f"{exc}; the finished runs are kept: rerun the same command to resume", exc.exit_code) from None
     tally = outcome.tally
     if tally.done == 0 and tally.skipped == tally.total and not outcome.interrupted:
         print(f"nothing left to run: all {count_of(tally.total, 'run')} are already in {outcome.results_path}")
@@ -117,8 +133,8 @@ def bench(
         raise fail(f"stopped starting runs: cost ${tally.cost:.4f} would pass --max-cost {max_cost}; "
                    "rerun with a higher cap to continue", 1)
     if outcome.infrastructure_errors:
-        raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, network "
-                   "or deadline); rerun the same command to retry them", 1)
+        raise fail(f"{outcome.infrastructure_errors} runs ended in an infrastructure error (model server, world "
+                   "server, network or deadline); rerun the same command to retry them", 1)
 
 
 def _command() -> list[str]:
