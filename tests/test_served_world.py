@@ -167,7 +167,9 @@ def test_a_server_killed_mid_bench_loses_nothing_and_resume_completes(tmp_path):
     errors = [line for line in stderr.splitlines() if line.startswith("qplan:")]  # the rest is progress
     assert len(errors) == 1 and "world server" in errors[0] and "Traceback" not in stderr, stderr
     kept = list(iter_results(results))
-    assert 1 <= len(kept) < 6 and any(r.success for r in kept)
+    # Runs that met the dead server are infrastructure errors, retried on resume; none is lost.
+    solved = [r for r in kept if r.success]
+    assert 1 <= len(solved) < 6 and all(r.failure_mode == "infrastructure" for r in kept if not r.success)
     with serving(problem, port=port):
         resumed = subprocess.run(args, capture_output=True, text=True, env=env(), timeout=300)
     assert resumed.returncode == 0, resumed.stderr
