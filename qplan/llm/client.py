@@ -104,7 +104,7 @@ def cache_key(model: str, messages: list[dict], params: dict, sample_index: int)
 
 def price(litellm, model: str, prompt_tokens: int, completion_tokens: int) -> float | None:
     """Cost in USD from litellm's price map, or None when it does not know the model."""
-    if model.split("/", 1)[0] in ("replay", "local"):
+    if model.split("/", 1)[0] in ("replay", "planbench", "local"):
         return None
     try:
         prompt_cost, completion_cost = litellm.cost_per_token(

@@ -61,7 +61,7 @@ def context_window(model: str) -> int | None:
         from qplan.llm.local import local_model
 
         return local_model(name).n_ctx
-    if prefix == "replay":
+    if prefix in ("replay", "planbench"):
         return None
     from qplan.llm.providers import import_litellm
 
@@ -77,7 +77,7 @@ def context_window(model: str) -> int | None:
 def token_counter(model: str) -> Callable[[list[dict]], int]:
     """How many prompt tokens ``model`` would count for a list of messages."""
     prefix, _, name = model.partition("/")
-    if prefix in ("fake", "replay"):
+    if prefix in ("fake", "replay", "planbench"):
         # The scripted providers report words as tokens; count the same way.
         return lambda messages: sum(len(str(m.get("content", "")).split()) for m in messages)
     if prefix == "local":

@@ -1,4 +1,5 @@
-"""qplan's own litellm providers: ``fake/`` (scripted), ``replay/`` (recorded) and ``local/``.
+"""qplan's own litellm providers: ``fake/`` (scripted), ``replay/`` and ``planbench/`` (recorded),
+and ``local/``.
 
 They are registered in ``litellm.custom_provider_map`` so their calls take the same path
 through litellm, the cache and the call log as any hosted model.
@@ -63,6 +64,13 @@ def _recorded(model: str, messages: list[dict], params: dict, metadata: dict) ->
     return text, _words(messages), len(str(text).split())
 
 
+def _planbench(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
+    from qplan.llm.planbench_runs import answer
+
+    text = answer(model, metadata)
+    return text, _words(messages), len(str(text).split())
+
+
 def _local(model: str, messages: list[dict], params: dict, metadata: dict) -> tuple[str, int, int]:
     from qplan.llm.local import local_model
 
@@ -71,7 +79,7 @@ def _local(model: str, messages: list[dict], params: dict, metadata: dict) -> tu
 
 
 # provider prefix -> function (model, messages, params, metadata) -> (text, prompt tokens, completion tokens)
-ANSWERERS = {"fake": _fake, "replay": _recorded, "local": _local}
+ANSWERERS = {"fake": _fake, "replay": _recorded, "planbench": _planbench, "local": _local}
 
 
 def register(litellm) -> None:

@@ -1,0 +1,138 @@
+"""PlanBench's plan-generation prompts, rebuilt from its rules.
+
+A natural-language prompt is the domain's introduction, then a ``[STATEMENT]`` block per
+problem: the initial facts and the goal in English, then either the example's plan between
+``[PLAN]`` and ``[PLAN END]`` (one-shot) or, for the problem asked about, an empty ``[PLAN]``
+(one-shot) or the question "What is the plan to achieve my goal?" (zero-shot). Facts are
+listed in PlanBench's order: sorted by predicate name and then arguments, joined with commas
+and a final "and". In Blocksworld every hyphen of a statement becomes a space.
+
+A PDDL prompt is a one-line instruction, the domain file under ``[DOMAIN]``, the example
+problem under ``[PROBLEM]`` with its plan between ``[PLAN]`` and ``[PLAN_END]`` (one-shot),
+and the problem asked about under ``[QUERY PROBLEM]``; each file is stripped of surrounding
+blank lines and followed by one empty line.
+
+The recorded GPT-4 runs of the I/O prompts end with one more newline than the back-prompting
+run (``final_newline``). The introductions come in the variants PlanBench used (``INTROS``).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+from qplan.core.errors import UsageError
+from qplan.planners.planbench.pddl_text import ProblemFacts
+from qplan.planners.planbench.vocab import Vocabulary
+
+TEXTS = Path(__file__).parent / "texts"
+# Blocksworld's last restriction, which PlanBench's first recorded runs did not have yet.
+CLEAR_RULE = "Once you stack a block on top of a second block, the second block is no longer clear.\n"
+
+# domain -> introduction variant -> what it is
+INTROS = {
+    "blocksworld": {
+        "base": "the ten restrictions of PlanBench's recorded one-shot runs",
+        "clear_rule": "with the eleventh restriction (a block stacked on is no longer clear), as in "
+                      "PlanBench's configuration and its back-prompting run",
+        "clear_rule_space": "clear_rule with the space PlanBench's zero-shot runs have after it",
+    },
+    "logistics": {
+        "base": "the actions without examples, as in the recorded one-shot run",
+        "examples": "every action with a worked example, as in the recorded zero-shot run",
+    },
+}
+INTRO_NAMES = ("auto", "base", "clear_rule", "clear_rule_space", "examples")
+
+
+@cache
+def _text(name: str) -> str:
+    return (TEXTS / f"{name}.txt").read_text(encoding="utf-8")
+
+
+def default_intro(domain: str, prompt: str, loop: bool = False) -> str:
+    """The introduction PlanBench's recorded runs used for this prompt type."""
+    if domain == "blocksworld":
+        if loop:
+            return "clear_rule"
+        return "base" if prompt == "one_shot" else "clear_rule_space"
+    return "examples" if prompt == "zero_shot" and not loop else "base"
+
+
+def intro(domain: str, variant: str) -> str:
+    """The introduction text, ending with a newline."""
+    if variant not in INTROS.get(domain, {}):
+        choices = ", ".join(INTROS.get(domain, {})) or "none"
+        raise UsageError(f"PlanBench has no {variant!r} introduction for {domain} (choose from {choices})")
+    if domain == "logistics":
+        return _text("logistics_examples" if variant == "examples" else "logistics")
+    full = _text("blocksworld")
+    if variant == "base":
+        return full.removesuffix(CLEAR_RULE)
+    if variant == "clear_rule_space":
+        return full[:-1] + " \n"
+    return full
+
+
+def sort_key(atom: tuple[str, ...]) -> str:
+    return atom[0] + " " + " ".join(atom[1:])
+
+
+def describe(atoms: list[tuple[str, ...]], vocab: Vocabulary) -> str:
+    """Facts in English, PlanBench's way: sorted, comma-separated, the last after "and".
+
+    Facts worded as nothing (type predicates) are dropped only when there are several facts,
+    as PlanBench does; with one fact left after dropping, it still gets its " and".
+    """
+    phrases = [vocab.fact(a) for a in sorted(atoms, key=sort_key)]
+    if len(phrases) > 1:
+        phrases = [p for p in phrases if p]
+        return ", ".join(phrases[:-1]) + f" and {phrases[-1]}"
+    return phrases[0] if phrases else ""
+
+
+def plan_lines(plan: list[tuple[str, tuple[str, ...]]], vocab: Vocabulary) -> str:
+    """The example's plan as the prompt shows it: one English action a line, then ``[PLAN END]``."""
+    return "\n" + "".join(vocab.action(name, args) + "\n" for name, args in plan) + "[PLAN END]\n"
+
+
+def statement(problem: ProblemFacts, vocab: Vocabulary, plan: str | None = None, ask: bool = False) -> str:
+    """One ``[STATEMENT]`` block; ``plan`` is the example's plan text (``plan_lines``), None for
+    the problem asked about; ``ask`` puts the zero-shot question instead of ``[PLAN]``."""
+    init = describe(problem.init, vocab)
+    goal = describe(problem.goal, vocab)
+    text = f"\n[STATEMENT]\nAs initial conditions I have that, {init.strip()}.\nMy goal is to have that {goal}."
+    if ask:
+        text += "\n\nWhat is the plan to achieve my goal? Just give the actions in the plan."
+    else:
+        text += f"\n\nMy plan is as follows:\n\n[PLAN]{plan or ''}"
+    if vocab.domain == "blocksworld":
+        text = text.replace("-", " ").replace("ontable", "on the table")
+    return text
+
+
+def nl_prompt(intro_text: str, problem: ProblemFacts, vocab: Vocabulary,
+              example: tuple[ProblemFacts, list[tuple[str, tuple[str, ...]]]] | None,
+              final_newline: bool) -> str:
+    """A natural-language prompt: one-shot with ``example`` (its facts and plan), else zero-shot."""
+    text = intro_text
+    if example is not None:
+        facts, plan = example
+        text += statement(facts, vocab, plan_lines(plan, vocab))
+        text += statement(problem, vocab)
+    else:
+        text += statement(problem, vocab, ask=True)
+    return text + ("\n" if final_newline else "")
+
+
+def pddl_prompt(domain_text: str, problem_text: str, example: tuple[str, list[str]] | None,
+                final_newline: bool) -> str:
+    """A PDDL prompt: one-shot with ``example`` (its problem file text and plan lines)."""
+    text = _text("pddl_one_shot" if example is not None else "pddl_zero_shot")
+    text += "[DOMAIN]\n" + domain_text.strip() + "\n\n"
+    if example is not None:
+        example_text, plan = example
+        text += "[PROBLEM]\n" + example_text.strip() + "\n\n"
+        text += "[PLAN]\n" + "\n".join(plan).strip() + "\n[PLAN_END]\n\n"
+    text += "[QUERY PROBLEM]\n" + problem_text.strip() + "\n\n"
+    return text + ("\n" if final_newline else "")
