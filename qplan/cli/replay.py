@@ -16,7 +16,8 @@ from qplan.cli.errors import clean_exit, fail
 @clean_exit
 def replay(
     trace_file: Annotated[Path, typer.Argument(
-        help="A trace written by --trace or by qplan bench (traces/), or a recorded runs' transcripts file (.jsonl).")],
+        help="A trace written by --trace or by qplan bench (traces/), a recorded runs' transcripts file (.jsonl), "
+        "or a PlanBench results file (.json).")],
     step: Annotated[bool, typer.Option("--step", help="Wait for a key after each event (q quits).")] = False,
     full: Annotated[bool, typer.Option("--full", help="Show every message of each LLM call, not only the last.")] = False,
     rerun: Annotated[bool, typer.Option("--rerun", help="Run it again with --cache only and check it reproduces exactly.")] = False,
@@ -32,7 +33,8 @@ def replay(
         "--action-order", help="Transcripts: recorded (default) or sorted order of offered actions.")] = "recorded",
     problems: Annotated[Path | None, typer.Option(
         "--problems", help="Transcripts: folder the problem paths are relative to "
-        "(default: ../planbench/blocksworld beside the transcripts' folder).")] = None,
+        "(default: ../planbench/blocksworld beside the transcripts' folder; PlanBench results: "
+        "../planbench/<domain>/generated_basic beside the runs folder).")] = None,
     cache: Annotated[Path | None, typer.Option("--cache", help="With --rerun: the LLM cache file (llm.sqlite3) to "
                                                "answer from (default: the one the run recorded).")] = None,
     home: Annotated[Path | None, typer.Option("--home", help="With --rerun: a QPLAN_HOME folder whose cache to use "
@@ -42,8 +44,15 @@ def replay(
 
     Given a transcripts file of recorded runs (../shared/paper_runs/*_transcripts.jsonl), replay
     every problem through the planner with the recorded replies and compare with the recorded
-    outcomes (goal, WMQ, nodes, plan); exit 1 when one differs.
+    outcomes (goal, WMQ, nodes, plan); exit 1 when one differs. Given a PlanBench results file
+    (../shared/planbench_runs/), replay every problem with the recorded replies and compare the
+    prompt, extracted plan, verdict and, for back-prompting, every feedback message and the rounds.
     """
+    if trace_file.suffix == ".json" and _is_planbench(trace_file):
+        from qplan.cli.replay_planbench import replay_planbench
+
+        replay_planbench(trace_file, problems, json_out)
+        return
     if trace_file.suffix == ".jsonl" and _is_transcripts(trace_file):
         from qplan.cli.replay_runs import replay_recorded
 
@@ -90,6 +99,12 @@ def _pause() -> bool:
     if not sys.stdin.isatty():
         return sys.stdin.readline() != ""
     return typer.getchar() not in ("q", "Q", "\x03")
+
+
+def _is_planbench(path: Path) -> bool:
+    from qplan.bench.replay.planbench import is_planbench_results
+
+    return is_planbench_results(path)
 
 
 def _is_transcripts(path: Path) -> bool:
