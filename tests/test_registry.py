@@ -95,6 +95,12 @@ class Guide:
             return "Rating: " + ("sure" if self.distance.get(state) == best else "maybe")
         if "Current State:" in prompt:
             return "Action: " + self.ranked(self.state_in(prompt, "Current State"))[0]
+        if "[STATEMENT]" in prompt:  # PlanBench's prompts: the plan in its English wording
+            from qplan.core.actions import split_action
+            from qplan.planners.planbench.vocab import BLOCKSWORLD
+
+            steps = [split_action(a) for a in self.plan_from(self.world.initial_state())]
+            return "\n".join(BLOCKSWORLD.action(name, args) for name, args in steps) + "\n[PLAN END]"
         if "Starting State:" in prompt:
             return "Action Sequence: " + ", ".join(self.plan_from(self.world.initial_state()))
         raise AssertionError(f"the guide cannot answer: {prompt[:200]}")
