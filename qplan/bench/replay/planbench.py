@@ -103,6 +103,7 @@ class Replayed:
     llm_calls: int = 0
     prompt_tokens: int = 0
     wmq: int = 0
+    requests: list[list[dict[str, str]]] = field(default_factory=list)  # every call's messages
 
     @property
     def reproduced(self) -> bool:
@@ -186,9 +187,11 @@ def load_file(path: Path, problems: Path | None) -> tuple[dict, Settings, dict[i
     return data, settings, files
 
 
-def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options: dict | None = None) -> Replayed:
+def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options: dict | None = None,
+               accounting: str = "unique") -> Replayed:
     loaded = load_problem(problem)
     run = RunOptions(budget=None, max_steps=100, model=f"planbench/{path.resolve()}", cache="off",
+                     accounting=accounting,
                      planner_options=dict(options if options is not None else settings.options))
     result, trace = run_planner(loaded, settings.planner, run)
     calls = [e for e in trace.events if isinstance(e, LLMCallEvent)]
@@ -202,7 +205,8 @@ def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options
                         plan_same=False, verdict_same=correct == recorded_correct, recorded_correct=recorded_correct,
                         correct=correct, recorded_plan=row.get("extracted_llm_plan"), plan=None,
                         error=result.error if result.status == "error" else None,
-                        llm_calls=result.llm_calls, prompt_tokens=result.prompt_tokens, wmq=result.wmq)
+                        llm_calls=result.llm_calls, prompt_tokens=result.prompt_tokens, wmq=result.wmq,
+                        requests=[c.messages for c in calls])
     if not replayed.prompt_same:
         replayed.first_prompt_difference = first_difference(prompt, recorded_prompt)
     checked = [s for s in steps if s.data.get("extracted") is not None]
@@ -258,14 +262,15 @@ class FileReplay:
 
 
 def replay_results(path: Path, problems: Path | None = None, limit: int | None = None,
-                   instances: list[int] | None = None) -> FileReplay:
+                   instances: list[int] | None = None, accounting: str = "unique") -> FileReplay:
     data, settings, files = load_file(path, problems)
     rows = data["instances"]
     if instances is not None:
         rows = [r for r in rows if int(r["instance_id"]) in instances]
     rows = rows[:limit]
     return FileReplay(path=path, settings=settings,
-                      rows=[replay_row(path, row, files[int(row["instance_id"])], settings) for row in rows])
+                      rows=[replay_row(path, row, files[int(row["instance_id"])], settings, accounting=accounting)
+                            for row in rows])
 
 
 def summary_json(replay: FileReplay) -> str:
