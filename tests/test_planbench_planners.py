@@ -135,3 +135,13 @@ def test_planbench_model_answers_a_results_file_by_instance(tmp_path):
         answer(str(path), {"problem": "x/instance-9.pddl"})
     with pytest.raises(TranscriptError, match="call 3 asked for one more"):
         answer(str(path), {"problem": "x/instance-8.pddl", "call_index": 2})
+
+
+def test_a_recorded_context_window_hit_is_answered_as_the_api_did(folder, tmp_path):
+    path = tmp_path / "task_1_plan_generation_backprompting.json"
+    path.write_text(json.dumps({"instances": [{"instance_id": 2, "context_window_hit": True, "messages": [
+        {"role": "system", "content": "s"}, {"role": "user", "content": "q"}, {"role": "assistant", "content": BAD}]}]}))
+    problem = load_problem(folder / "generated_basic" / "instance-2.pddl", folder / "domain.pddl")
+    result, trace = run_planner(problem, "backprompt", RunOptions(budget=None, model=f"planbench/{path}", cache="off"))
+    assert result.status == "context_exhausted" and result.llm_calls == 1
+    assert any(getattr(e, "data", {}).get("context_window_hit") for e in trace.events)

@@ -2,7 +2,9 @@
 
 PlanBench's results files hold one row per problem (``instance_id``): an I/O run's reply in
 ``llm_raw_response``, a back-prompting run's whole conversation in ``messages``. The n-th call
-made while solving ``.../instance-N.pddl`` gets row N's n-th reply (an I/O row has one).
+made while solving ``.../instance-N.pddl`` gets row N's n-th reply (an I/O row has one). A
+back-prompting row that PlanBench ended with ``context_window_hit`` answers the call after its
+last reply as the API did then: with a context-window error.
 """
 
 from __future__ import annotations
@@ -12,9 +14,9 @@ import re
 import threading
 from pathlib import Path
 
-from qplan.core.errors import TranscriptError
+from qplan.core.errors import ContextExhaustedError, TranscriptError
 
-_files: dict[str, dict[int, list[str]]] = {}
+_files: dict[str, dict[int, tuple[list[str], bool]]] = {}
 _lock = threading.Lock()
 _INSTANCE = re.compile(r"instance-(\d+)\.pddl$")
 
@@ -42,14 +44,14 @@ def read_results(path: Path) -> dict:
     return data
 
 
-def load(path: str) -> dict[int, list[str]]:
+def load(path: str) -> dict[int, tuple[list[str], bool]]:
     with _lock:
         if path not in _files:
             rows = read_results(Path(path))["instances"]
-            table: dict[int, list[str]] = {}
+            table: dict[int, tuple[list[str], bool]] = {}
             for row in rows:
                 try:
-                    table[int(row["instance_id"])] = replies_of(row)
+                    table[int(row["instance_id"])] = (replies_of(row), bool(row.get("context_window_hit")))
                 except (TypeError, ValueError):
                     raise TranscriptError(f"{path}: instance_id {row['instance_id']!r} is not a number") from None
             _files[path] = table
@@ -62,9 +64,12 @@ def answer(path: str, metadata: dict) -> str:
     match = _INSTANCE.search(problem)
     if not match:
         raise TranscriptError(f"PlanBench results answer instance-N.pddl problems, not {problem or '(none given)'}")
-    replies = load(path).get(int(match.group(1)))
-    if replies is None:
+    recorded = load(path).get(int(match.group(1)))
+    if recorded is None:
         raise TranscriptError(f"{path} has no run of instance {match.group(1)}")
+    replies, context_hit = recorded
+    if index == len(replies) and context_hit:
+        raise ContextExhaustedError(f"the recorded run of instance {match.group(1)} hit the model's context window here")
     if index >= len(replies):
         raise TranscriptError(f"{path}: instance {match.group(1)} has {len(replies)} recorded replies, "
                               f"call {index + 1} asked for one more")

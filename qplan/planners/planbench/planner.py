@@ -230,7 +230,12 @@ class BackPrompt(PlanBenchIO):
                                error=f"context window hit after {rounds} rounds")
             if self.opts.context == "trim":
                 messages = self.task.llm.fit(messages, self.task.model, self.opts.max_tokens)
-            reply = self.call(messages, "plan" if rounds == 0 else "replan")
+            try:
+                reply = self.call(messages, "plan" if rounds == 0 else "replan")
+            except ContextExhaustedError as exc:
+                self.oracle.note(f"the model refused the conversation: {exc}", context_window_hit=True)
+                return Outcome(status="context_exhausted", steps=rounds, failure_mode="context_exhausted",
+                               error=f"context window hit after {rounds} rounds")
             messages = [*messages, {"role": "assistant", "content": reply}]
             try:
                 plan, readable = self.read_plan(reply)
