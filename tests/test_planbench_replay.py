@@ -124,3 +124,24 @@ def test_whole_files_reproduce(name):
         assert summary["plan_and_verdict_same"] >= 0.99 * total, summary["differing"]
     else:  # three replies whose recorded plans came from PlanBench's LLM translator (docs/planbench.md)
         assert summary["plan_and_verdict_same"] >= total - 3, summary["differing"]
+
+
+def test_qplan_bench_sweeps_with_the_recorded_model(tmp_path):
+    name = "blocksworld/gpt-4_chat/task_1_plan_generation.json"
+    results = need_shared(RUNS / name)
+    folder = tmp_path / "generated_basic"
+    folder.mkdir()
+    source = SHARED / "planbench" / "blocksworld"
+    for n in (1, 2, 3, 4):
+        (folder / f"instance-{n}.pddl").write_text((source / "generated_basic" / f"instance-{n}.pddl").read_text())
+    (tmp_path / "domain.pddl").write_text((source / "domain.pddl").read_text())
+    out = tmp_path / "run"
+    result = CliRunner().invoke(app, ["bench", *(str(folder / f"instance-{n}.pddl") for n in (2, 3, 4)),
+                                      "-p", "planbench", "-m", f"planbench/{results}", "--out", str(out),
+                                      "--cache", "off", "-b", "100"])
+    assert result.exit_code == 0, result.output
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    recorded = {r["instance_id"]: r["correct"] for r in read_results(results)["instances"]}
+    assert sorted((r["problem"].split("-")[-1], r["success"]) for r in rows) == sorted(
+        (f"{n}.pddl", recorded[n]) for n in (2, 3, 4))
+    assert all(r["llm_calls"] == 1 for r in rows)
