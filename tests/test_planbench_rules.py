@@ -154,3 +154,20 @@ def test_unmet_preconditions_are_read_from_the_oracles_refusal():
         ("clear", "a"), ("on", "a", "c")]
     assert unmet_preconditions("pick-up(a) is not applicable: it requires handempty") == [("handempty",)]
     assert unmet_preconditions("stack(e,b) names unknown object e") is None
+
+
+def test_planbench_current_code_layouts_of_pddl_prompts_and_the_logistics_introduction():
+    problem = "\n\n(define (problem q)\n(:init)\n)\n\n"
+    zero = prompts.pddl_prompt("(define (domain d))", problem, None, final_newline=False, layout="code")
+    assert zero.startswith("The following is a PDDL specification of a planning problem.")
+    # PlanBench's cut: the text after "(define" less its last character, stripped (its leading
+    # space too), then "\n)"
+    assert zero.endswith("[QUERY PROBLEM]\n(define(problem q)\n(:init)\n)\n)\n\n[PLAN]")
+    one = prompts.pddl_prompt("(define (domain d))", problem, ("(define (problem e))", ["(pick-up a)"]),
+                              final_newline=False, layout="code")
+    assert "[PLAN]\n(pick-up a)\n; cost = 1 (unit cost)\n[PLAN_END]" in one
+    config = prompts.intro("logistics", "config")
+    assert "Load a package into a truck. \nLoad a package into an airplane.\n" in config
+    base = prompts.intro("logistics", "base")
+    assert len(config) == len(base) + len(prompts.SPACED_LINES)
+    assert all(f"{line} \n" in config and f"{line}\n" in base for line in prompts.SPACED_LINES)

@@ -59,14 +59,19 @@ def infer(path: Path, data: dict) -> Settings:
     loop = any(isinstance(r.get("messages"), list) for r in rows)
     sample = next((first_prompt(r) for r in rows if first_prompt(r)), "")
     form = "pddl" if "[DOMAIN]" in sample else "nl"
+    layout = "runs"
     if form == "pddl":
         one_shot = "[PROBLEM]" in sample
-        final_newline = sample.endswith("\n\n\n")
+        code = "; cost = " in sample if one_shot else sample.startswith(prompts.pddl_instruction(False, "code"))
+        layout = "code" if code else "runs"
+        final_newline = sample.endswith("\n\n\n") if not (code and not one_shot) else sample.endswith("\n")
     else:
         one_shot = sample.count("[STATEMENT]") >= 2
         final_newline = sample.endswith("\n")
     options = {"prompt": "one_shot" if one_shot else "zero_shot", "form": form,
                "final_newline": "yes" if final_newline else "no"}
+    if layout != "runs":
+        options["layout"] = layout
     if form == "nl":
         variants = sorted(prompts.INTROS[domain], key=lambda v: -len(prompts.intro(domain, v)))
         options["intro"] = next((v for v in variants if sample.startswith(prompts.intro(domain, v) + "\n[")),
@@ -190,9 +195,14 @@ def load_file(path: Path, problems: Path | None) -> tuple[dict, Settings, dict[i
 def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options: dict | None = None,
                accounting: str = "unique") -> Replayed:
     loaded = load_problem(problem)
+    options = dict(options if options is not None else settings.options)
+    if options.get("prompt") == "one_shot" and "example" not in options:
+        # the example the row records (PlanBench may have drawn it at random)
+        shown = row.get("example_instance_id", (row.get("example_instance_ids") or [None])[0])
+        if isinstance(shown, int) and (problem.parent / f"instance-{shown}.pddl").is_file():
+            options["example"] = str(problem.parent / f"instance-{shown}.pddl")
     run = RunOptions(budget=None, max_steps=100, model=f"planbench/{path.resolve()}", cache="off",
-                     accounting=accounting,
-                     planner_options=dict(options if options is not None else settings.options))
+                     accounting=accounting, planner_options=options)
     result, trace = run_planner(loaded, settings.planner, run)
     calls = [e for e in trace.events if isinstance(e, LLMCallEvent)]
     steps = [e for e in trace.events if isinstance(e, StepEvent)]

@@ -51,6 +51,9 @@ class PlanBenchOptions(PlannerOptions):
     example_plans: str = Field(
         "", description="file with PlanBench's plan of the example (its optimal_plans JSON or a results file); "
         "empty: optimal_plans_<folder>.json beside the problems' folder, else Fast Downward A* with LM-cut")
+    layout: Literal[prompts.LAYOUTS] = Field(
+        "runs", description="pddl: runs (the layout of PlanBench's recorded runs) or code (what its current code "
+        "sends: a longer zero-shot instruction ending in [PLAN], the example plan's cost line)")
     temperature: float = Field(0.0, ge=0, description="sampling temperature (PlanBench used 0)")
     max_tokens: int | None = Field(None, ge=1, description="cap on each reply's length (the provider's default)")
 
@@ -125,7 +128,7 @@ class PlanBenchIO(Planner):
             domain_text = info.domain_path.read_text(encoding="utf-8")
             shown = None if example is None else (example.read_text(encoding="utf-8"), plan)
             return prompts.pddl_prompt(domain_text, info.problem_path.read_text(encoding="utf-8"), shown,
-                                       final_newline)
+                                       final_newline, self.opts.layout)
         domain = self.vocab.domain
         prompt_type = self.opts.prompt if example is not None else "zero_shot"
         variant = self.opts.intro if self.opts.intro != "auto" else prompts.default_intro(domain, prompt_type, self.loop)

@@ -40,9 +40,15 @@ INTROS = {
     "logistics": {
         "base": "the actions without examples, as in the recorded one-shot run",
         "examples": "every action with a worked example, as in the recorded zero-shot run",
+        "config": "base with the trailing spaces four action lines have in PlanBench's configuration",
     },
 }
-INTRO_NAMES = ("auto", "base", "clear_rule", "clear_rule_space", "examples")
+INTRO_NAMES = ("auto", "base", "clear_rule", "clear_rule_space", "examples", "config")
+# The action lines of the Logistics introduction that PlanBench's configuration ends with a space.
+SPACED_LINES = ("Load a package into a truck.", "Unload a package from a truck.", "Unload a package from an airplane.",
+                "Drive a truck from one location to another location.")
+# PDDL prompt layouts: "runs" as in PlanBench's recorded GPT-4 runs, "code" as its current code builds them.
+LAYOUTS = ("runs", "code")
 
 
 @cache
@@ -65,6 +71,9 @@ def intro(domain: str, variant: str) -> str:
         choices = ", ".join(INTROS.get(domain, {})) or "none"
         raise UsageError(f"PlanBench has no {variant!r} introduction for {domain} (choose from {choices})")
     if domain == "logistics":
+        if variant == "config":
+            return "".join(line + " \n" if line in SPACED_LINES else line + "\n"
+                           for line in _text("logistics").split("\n")[:-1])
         return _text("logistics_examples" if variant == "examples" else "logistics")
     full = _text("blocksworld")
     if variant == "base":
@@ -125,14 +134,33 @@ def nl_prompt(intro_text: str, problem: ProblemFacts, vocab: Vocabulary,
     return text + ("\n" if final_newline else "")
 
 
+def pddl_instruction(one_shot: bool, layout: str = "runs") -> str:
+    """The first line of a PDDL prompt."""
+    if one_shot:
+        return _text("pddl_one_shot")
+    return _text("pddl_zero_shot_code" if layout == "code" else "pddl_zero_shot")
+
+
 def pddl_prompt(domain_text: str, problem_text: str, example: tuple[str, list[str]] | None,
-                final_newline: bool) -> str:
-    """A PDDL prompt: one-shot with ``example`` (its problem file text and plan lines)."""
-    text = _text("pddl_one_shot" if example is not None else "pddl_zero_shot")
+                final_newline: bool, layout: str = "runs") -> str:
+    """A PDDL prompt: one-shot with ``example`` (its problem file text and plan lines).
+
+    ``layout="code"`` is what PlanBench's current code sends: the example's plan as Fast
+    Downward's plan file, its cost line included; zero-shot, a longer instruction, the problem
+    cut to its ``(define`` form with its last character replaced by a closing line, and an empty
+    ``[PLAN]`` at the end.
+    """
+    text = pddl_instruction(example is not None, layout)
     text += "[DOMAIN]\n" + domain_text.strip() + "\n\n"
     if example is not None:
         example_text, plan = example
+        lines = list(plan) + ([f"; cost = {len(plan)} (unit cost)"] if layout == "code" else [])
         text += "[PROBLEM]\n" + example_text.strip() + "\n\n"
-        text += "[PLAN]\n" + "\n".join(plan).strip() + "\n[PLAN_END]\n\n"
-    text += "[QUERY PROBLEM]\n" + problem_text.strip() + "\n\n"
+        text += "[PLAN]\n" + "\n".join(lines).strip() + "\n[PLAN_END]\n\n"
+        text += "[QUERY PROBLEM]\n" + problem_text.strip() + "\n\n"
+    elif layout == "code":
+        cut = "(define" + problem_text.split("(define", 1)[1][:-1].strip() + "\n)"
+        text += "[QUERY PROBLEM]\n" + cut.strip() + "\n\n[PLAN]"
+    else:
+        text += "[QUERY PROBLEM]\n" + problem_text.strip() + "\n\n"
     return text + ("\n" if final_newline else "")
