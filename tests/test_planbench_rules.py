@@ -16,7 +16,11 @@ from qplan.planners.planbench.extract import (
     pddl_plan,
     text_action,
 )
-from qplan.planners.planbench.feedback import goal_message, precondition_message, unmet_preconditions
+from qplan.planners.planbench.feedback import (
+    goal_message,
+    precondition_message,
+    unmet_preconditions,
+)
 from qplan.planners.planbench.pddl_text import ProblemFacts
 from qplan.planners.planbench.vocab import BLOCKSWORLD, LOGISTICS
 

@@ -15,18 +15,24 @@ transitions not executed in an earlier round are charged (docs/accounting.md).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field
 
 from qplan.core.actions import format_action, split_action
 from qplan.core.errors import ActionSyntaxError, ContextExhaustedError, UsageError
-from qplan.core.records import LLMCallEvent
+from qplan.core.records import LLMCallEvent, StepEvent
 from qplan.planners.base import Outcome, Planner, PlannerOptions, PlanningTask
 from qplan.planners.planbench import prompts
 from qplan.planners.planbench.examples import example_plan, previous_instance
 from qplan.planners.planbench.extract import ExtractionError, blocksworld_plan, extract
-from qplan.planners.planbench.feedback import goal_message, precondition_message, read_atoms, unmet_preconditions
+from qplan.planners.planbench.feedback import (
+    goal_message,
+    precondition_message,
+    read_atoms,
+    unmet_preconditions,
+)
 from qplan.planners.planbench.pddl_text import domain_actions, read_problem
 from qplan.planners.planbench.vocab import Vocabulary, vocabulary
 
@@ -101,8 +107,6 @@ class PlanBenchIO(Planner):
         if self.opts.prompt == "zero_shot":
             return None
         if self.opts.example != "previous":
-            from pathlib import Path
-
             path = Path(self.opts.example)
             if not path.is_file():
                 raise UsageError(f"example problem not found: {path}")
@@ -115,11 +119,7 @@ class PlanBenchIO(Planner):
         if example is None and self.opts.prompt == "one_shot":
             self.oracle.note(f"no example problem beside {info.problem_path.name}: zero-shot prompt")
         final_newline = {"yes": True, "no": False}.get(self.opts.final_newline, not self.loop)
-        plans_file = None
-        if self.opts.example_plans:
-            from pathlib import Path
-
-            plans_file = Path(self.opts.example_plans)
+        plans_file = Path(self.opts.example_plans) if self.opts.example_plans else None
         plan = None
         if example is not None:
             plan, source = example_plan(example, info.domain_path, plans_file)
@@ -158,8 +158,7 @@ class PlanBenchIO(Planner):
         return plan, plan
 
     def check(self, plan: list[str]):
-        rollout = self.oracle.rollout([canonical(line) for line in plan])
-        return rollout
+        return self.oracle.rollout([canonical(line) for line in plan])
 
     def search(self, task: PlanningTask) -> Outcome:
         self.prepare(task)
@@ -177,8 +176,6 @@ class PlanBenchIO(Planner):
         return self.outcome(rollout, 1)
 
     def _step(self, **fields) -> None:
-        from qplan.core.records import StepEvent
-
         self.oracle.record(StepEvent(index=self.progress.step, **fields))
 
     @staticmethod
