@@ -145,3 +145,28 @@ def test_a_recorded_context_window_hit_is_answered_as_the_api_did(folder, tmp_pa
     result, trace = run_planner(problem, "backprompt", RunOptions(budget=None, model=f"planbench/{path}", cache="off"))
     assert result.status == "context_exhausted" and result.llm_calls == 1
     assert any(getattr(e, "data", {}).get("context_window_hit") for e in trace.events)
+
+
+def test_one_shot_without_a_previous_instance_is_sent_zero_shot_with_a_note(tmp_path):
+    (tmp_path / "domain.pddl").write_text((DOMAINS / "blocksworld" / "domain.pddl").read_text())
+    (tmp_path / "alone.pddl").write_text(QUERY)
+    model = scripted("planbench-test")
+    model.queue.clear()
+    model.enqueue(GOOD)
+    problem = load_problem(tmp_path / "alone.pddl", tmp_path / "domain.pddl")
+    result, trace = run_planner(problem, "planbench", RunOptions(budget=None, model="fake/planbench-test",
+                                                                 cache="off"))
+    prompt = next(e for e in trace.events if isinstance(e, LLMCallEvent)).messages[1]["content"]
+    assert prompt.count("[STATEMENT]") == 1 and "What is the plan to achieve my goal?" in prompt
+    assert any("zero-shot prompt" in getattr(e, "text", "") for e in trace.events)
+    assert result.status == "solved"
+
+
+def test_the_example_plan_comes_from_a_results_file_when_given(folder, tmp_path):
+    results = tmp_path / "results.json"
+    results.write_text(json.dumps({"instances": [{"instance_id": 1, "ground_truth_plan": ["(unstack b a)",
+                                                                                           "(put-down b)"]}]}))
+    _, trace, calls = run(folder, "planbench", GOOD, example_plans=str(results))
+    prompt = calls[0].messages[1]["content"]
+    assert "[PLAN]\nunstack the blue block from on top of the red block\nput down the blue block\n[PLAN END]" in prompt
+    assert any(str(results) in getattr(e, "text", "") for e in trace.events)
