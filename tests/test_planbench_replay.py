@@ -145,3 +145,15 @@ def test_qplan_bench_sweeps_with_the_recorded_model(tmp_path):
     assert sorted((r["problem"].split("-")[-1], r["success"]) for r in rows) == sorted(
         (f"{n}.pddl", recorded[n]) for n in (2, 3, 4))
     assert all(r["llm_calls"] == 1 for r in rows)
+
+
+def test_rows_planbench_did_not_judge_are_left_out_and_counted(tmp_path):
+    def unjudged(data):
+        row = data["instances"][2]
+        row.update(llm_raw_response=None)
+        row.pop("correct")
+
+    path = small_file(tmp_path, "blocksworld/gpt-4_chat/task_1_plan_generation_zero_shot.json", change=unjudged)
+    result = invoke(path, "--problems", SHARED / "planbench/blocksworld/generated_basic", "--json")
+    summary = json.loads(result.stdout.strip().splitlines()[-1])
+    assert result.exit_code == 0 and summary["total"] == 2 and summary["skipped"] == 1

@@ -24,7 +24,8 @@ def replay_planbench(results: Path, problems: Path | None, json_out: bool) -> No
         print(f"{results.name} ({replay.settings.planner} {shown}): reproduced {summary['reproduced']}/"
               f"{summary['total']} (prompt {summary['prompt_same']}, plan {summary['plan_same']}, verdict "
               f"{summary['verdict_same']}{extra}); correct {summary['correct']} (recorded "
-              f"{summary['recorded_correct']})")
+              f"{summary['recorded_correct']})"
+              + (f"; {summary['skipped']} rows PlanBench did not judge (no reply) left out" if summary["skipped"] else ""))
     else:
         print(json.dumps(summary))
     if summary["reproduced"] != summary["total"]:

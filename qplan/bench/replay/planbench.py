@@ -158,8 +158,24 @@ def problem_files(path: Path, rows: list[dict], problems: Path) -> dict[int, Pat
     return files
 
 
+VERDICT_KEYS = ("correct", "llm_correct", "act_correct")  # the shipped files, PlanBench's I/O and loop code
+
+
+def verdict_of(row: dict) -> bool | None:
+    for key in VERDICT_KEYS:
+        if key in row:
+            return bool(row[key])
+    return None
+
+
+def evaluated(row: dict) -> bool:
+    """Whether PlanBench judged the row: it skips rows whose model gave no reply and sets no verdict."""
+    return verdict_of(row) is not None or bool(row.get("llm_raw_response")) or isinstance(row.get("messages"), list)
+
+
 def check_replies(path: Path, rows: list[dict]) -> None:
-    """Every row must hold its replies as text (an I/O reply, or a conversation's turns)."""
+    """Every judged row must hold its replies as text (an I/O reply, or a conversation's turns)
+    and its verdict."""
     for row in rows:
         if isinstance(row.get("messages"), list):
             turns = row["messages"]
@@ -168,8 +184,9 @@ def check_replies(path: Path, rows: list[dict]) -> None:
                 raise InputFileError(f"{path}: instance {row['instance_id']}: its conversation cannot be read")
         elif not isinstance(row.get("llm_raw_response"), str):
             raise InputFileError(f"{path}: instance {row['instance_id']}: its reply (llm_raw_response) is not text")
-        if "correct" not in row:
-            raise InputFileError(f"{path}: instance {row['instance_id']} has no recorded verdict ('correct')")
+        if verdict_of(row) is None:
+            raise InputFileError(f"{path}: instance {row['instance_id']} has no recorded verdict "
+                                 f"({', '.join(VERDICT_KEYS)})")
 
 
 def default_problems(path: Path, domain: str) -> Path:
@@ -186,7 +203,8 @@ def load_file(path: Path, problems: Path | None) -> tuple[dict, Settings, dict[i
     except QplanError as exc:
         raise InputFileError(str(exc)) from None
     settings = infer(path, data)
-    rows = data["instances"]
+    rows = [r for r in data["instances"] if evaluated(r)]
+    data = {**data, "instances": rows, "skipped": len(data["instances"]) - len(rows)}
     check_replies(path, rows)
     files = problem_files(path, rows, problems or default_problems(path, settings.domain))
     return data, settings, files
@@ -210,7 +228,7 @@ def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options
     prompt = calls[0].messages[1]["content"] if calls and len(calls[0].messages) > 1 else ""
     recorded_prompt = first_prompt(row)
     correct = result.status == "solved"
-    recorded_correct = bool(row.get("correct"))
+    recorded_correct = bool(verdict_of(row))
     replayed = Replayed(instance=int(row["instance_id"]), prompt_same=prompt == recorded_prompt,
                         plan_same=False, verdict_same=correct == recorded_correct, recorded_correct=recorded_correct,
                         correct=correct, recorded_plan=row.get("extracted_llm_plan"), plan=None,
@@ -221,7 +239,8 @@ def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options
         replayed.first_prompt_difference = first_difference(prompt, recorded_prompt)
     checked = [s for s in steps if s.data.get("extracted") is not None]
     if settings.planner == "planbench":
-        replayed.plan = checked[-1].data["extracted"] if checked else []
+        # an unreadable reply leaves PlanBench's row without an extracted plan
+        replayed.plan = checked[-1].data["extracted"] if checked else None
         replayed.plan_same = replayed.plan == row.get("extracted_llm_plan")
         return replayed
     # back-prompting: PlanBench keeps the last readable plan as text, one action a line
@@ -249,6 +268,7 @@ class FileReplay:
     path: Path
     settings: Settings
     rows: list[Replayed]
+    skipped: int = 0  # rows PlanBench did not judge (no reply, no verdict)
 
     def count(self, attribute: str) -> int:
         return sum(bool(getattr(r, attribute)) for r in self.rows)
@@ -257,7 +277,8 @@ class FileReplay:
         total = len(self.rows)
         out: dict[str, object] = {
             "file": str(self.path), "planner": self.settings.planner, "options": self.settings.options,
-            "total": total, "reproduced": self.count("reproduced"), "prompt_same": self.count("prompt_same"),
+            "total": total, "skipped": self.skipped, "reproduced": self.count("reproduced"),
+            "prompt_same": self.count("prompt_same"),
             "plan_same": self.count("plan_same"), "verdict_same": self.count("verdict_same"),
             "plan_and_verdict_same": sum(r.plan_same and r.verdict_same for r in self.rows),
             "recorded_correct": self.count("recorded_correct"), "correct": self.count("correct"),
@@ -275,10 +296,11 @@ def replay_results(path: Path, problems: Path | None = None, limit: int | None =
                    instances: list[int] | None = None, accounting: str = "unique") -> FileReplay:
     data, settings, files = load_file(path, problems)
     rows = data["instances"]
+    skipped = data["skipped"]
     if instances is not None:
         rows = [r for r in rows if int(r["instance_id"]) in instances]
     rows = rows[:limit]
-    return FileReplay(path=path, settings=settings,
+    return FileReplay(path=path, settings=settings, skipped=skipped,
                       rows=[replay_row(path, row, files[int(row["instance_id"])], settings, accounting=accounting)
                             for row in rows])
 
