@@ -175,3 +175,11 @@ def test_planbench_current_code_layouts_of_pddl_prompts_and_the_logistics_introd
     base = prompts.intro("logistics", "base")
     assert len(config) == len(base) + len(prompts.SPACED_LINES)
     assert all(f"{line} \n" in config and f"{line}\n" in base for line in prompts.SPACED_LINES)
+
+
+def test_feedback_lists_keep_empty_wordings_as_planbench_joins_them():
+    from qplan.planners.planbench.feedback import fact_list
+
+    # sorted as at_t0_l0-0, truck_t0; the type fact is worded as nothing but keeps its place
+    assert fact_list([("truck", "t0"), ("at", "t0", "l0-0")], LOGISTICS) == "truck_0 is at location_0_0 and "
+    assert fact_list([("on", "a", "b"), ("unknown", "x")], BLOCKSWORLD) == "the red block is on top of the blue block"

@@ -21,9 +21,13 @@ _ATOM = re.compile(r"^\s*([A-Za-z][\w\-]*)\s*(?:\(([^()]*)\))?\s*$")
 
 
 def fact_list(atoms: list[tuple[str, ...]], vocab: Vocabulary) -> str:
-    """Facts in English, PlanBench's feedback way: sorted, comma-separated, the last after "and"."""
+    """Facts in English, PlanBench's feedback way: sorted, comma-separated, the last after "and".
+
+    A fact PlanBench has no wording for is skipped; one worded as nothing (a Logistics type
+    predicate) still takes its place in the list, as in PlanBench's messages.
+    """
     ordered = sorted(atoms, key=lambda a: "_".join(a))
-    phrases = [p for p in (vocab.fact(a) for a in ordered) if p]
+    phrases = [vocab.fact(a) for a in ordered if a[0].lower() in vocab.facts]
     if len(phrases) > 1:
         return ", ".join(phrases[:-1]) + f" and {phrases[-1]}"
     return phrases[0] if phrases else ""
