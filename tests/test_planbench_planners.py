@@ -170,3 +170,12 @@ def test_the_example_plan_comes_from_a_results_file_when_given(folder, tmp_path)
     prompt = calls[0].messages[1]["content"]
     assert "[PLAN]\nunstack the blue block from on top of the red block\nput down the blue block\n[PLAN END]" in prompt
     assert any(str(results) in getattr(e, "text", "") for e in trace.events)
+
+
+def test_state_tracking_prompt_and_reply(folder):
+    reply = "\n".join(f"{n}. Current State: ...\n   Action: {line}" for n, line in enumerate(GOOD.split("\n")[:4], 1))
+    result, _, calls = run(folder, "planbench", reply + "\n[PLAN END]", prompt="state_tracking")
+    prompt = calls[0].messages[1]["content"]
+    assert "The plan correctness is defined" in prompt and prompt.count("Current State:") == 4
+    assert prompt.endswith("My plan is as follows:\n\n[PLAN]\n")
+    assert result.status == "solved"

@@ -183,3 +183,38 @@ def test_feedback_lists_keep_empty_wordings_as_planbench_joins_them():
     # sorted as at_t0_l0-0, truck_t0; the type fact is worded as nothing but keeps its place
     assert fact_list([("truck", "t0"), ("at", "t0", "l0-0")], LOGISTICS) == "truck_0 is at location_0_0 and "
     assert fact_list([("on", "a", "b"), ("unknown", "x")], BLOCKSWORLD) == "the red block is on top of the blue block"
+
+
+def test_state_tracking_example_shows_each_state_action_and_reason(tmp_path):
+    from qplan.planners.planbench.pddl_text import domain_schemas
+    from tests.conftest import DOMAINS
+
+    schemas = domain_schemas(DOMAINS / "blocksworld" / "domain.pddl")
+    init = [("on", "b", "a"), ("ontable", "a"), ("clear", "b"), ("handempty",)]
+    text = prompts.tracked_plan(init, [("unstack", ("b", "a"))], schemas, BLOCKSWORLD)
+    assert text == (
+        "\n1. Current State: the blue block is clear, the hand is empty, the blue block is on top of the red block "
+        "and the red block is on the table\n"
+        "   Action: unstack the blue block from on top of the red block\n"
+        "   Reason: The above action is applicable in the current state because its preconditions; the blue block "
+        "is clear, the hand is empty and the blue block is on top of the red block, are satisfied in the current "
+        "state.\n"
+        "   Resulting State: the red block is clear, the hand is currently holding blue block and the red block is "
+        "on the table\n"
+        "\nFinal State: the red block is clear, the hand is currently holding blue block and the red block is on "
+        "the table\n"
+        "The goal conditions are satisfied in the final state. Hence, the above plan is valid.\n[PLAN END]\n")
+    facts = ProblemFacts(objects=["a", "b"], init=init, goal=[("holding", "b")])
+    statement = prompts.tracked_statement(facts, BLOCKSWORLD, None)
+    assert statement.endswith("the red block is on the table\nMy goal is to have that the hand is currently holding "
+                              "blue block.\nMy plan is as follows:\n\n[PLAN]")
+    assert prompts.intro("blocksworld", "state_tracking").endswith("where all the goals are satisfied.\n")
+
+
+def test_state_tracking_replies_are_read_from_their_action_lines():
+    from qplan.planners.planbench.extract import tracked_actions
+
+    reply = ("1. Current State: the red block is clear\n   Action: pick up the red block\n   Reason: ...\n"
+             "2. Current State: ...\n   Action: stack the red block on top of the blue block\n[PLAN END]")
+    assert tracked_actions(reply) == "pick up the red block\nstack the red block on top of the blue block"
+    assert blocksworld_plan(tracked_actions(reply), BW_ACTIONS, BLOCKSWORLD)[0] == ["(pick-up a)", "(stack a b)"]

@@ -68,7 +68,8 @@ def infer(path: Path, data: dict) -> Settings:
     else:
         one_shot = sample.count("[STATEMENT]") >= 2
         final_newline = sample.endswith("\n")
-    options = {"prompt": "one_shot" if one_shot else "zero_shot", "form": form,
+    tracked = form == "nl" and "Current State:" in sample
+    options = {"prompt": "state_tracking" if tracked else "one_shot" if one_shot else "zero_shot", "form": form,
                "final_newline": "yes" if final_newline else "no"}
     if layout != "runs":
         options["layout"] = layout
@@ -214,7 +215,7 @@ def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options
                accounting: str = "unique") -> Replayed:
     loaded = load_problem(problem)
     options = dict(options if options is not None else settings.options)
-    if options.get("prompt") == "one_shot" and "example" not in options:
+    if options.get("prompt") in ("one_shot", "state_tracking") and "example" not in options:
         # the example the row records (PlanBench may have drawn it at random)
         shown = row.get("example_instance_id", (row.get("example_instance_ids") or [None])[0])
         if isinstance(shown, int) and (problem.parent / f"instance-{shown}.pddl").is_file():

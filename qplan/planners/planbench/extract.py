@@ -18,6 +18,8 @@ included, because its verdicts were made on what they extract:
   remark and is not read. PlanBench's rule code reads it as more objects, but its recorded
   Logistics verdicts were made on plans its GPT-4o translator extracted, which leaves such
   remarks out (docs/planbench.md lists the replies where the two differ).
+- State tracking (``tracked_actions``): only the text after ``Action:`` of each line is read,
+  then by the natural-language rule of the domain.
 - PDDL (``pddl_plan``): every innermost parenthesised group of the lower-cased reply whose first
   word is one of the domain's actions, in order; arities are not checked (VAL judges them).
   PlanBench's code for this rule is not in its published reference files; the rule is the one
@@ -156,6 +158,13 @@ def pddl_plan(reply: str, actions: Mapping[str, int]) -> list[str]:
         if words and words[0] in names:
             plan.append("(" + " ".join(words) + ")")
     return plan
+
+
+def tracked_actions(reply: str) -> str:
+    """A state-tracking reply reduced to its actions: of each line with ``Action:``, the text
+    after its first colon, one a line (PlanBench's ``cot`` reading)."""
+    return "\n".join(line.split(":")[1].strip() for line in reply.split("\n")
+                     if line.strip() and "Action:" in line)
 
 
 def extract(reply: str, form: str, actions: Mapping[str, int], vocab: Vocabulary | None) -> list[str]:

@@ -87,3 +87,52 @@ def domain_actions(path: Path) -> dict[str, int]:
             params_list = part[index + 1] if 0 <= index < len(part) - 1 else []
             actions[part[1]] = sum(1 for p in params_list if isinstance(p, str) and p.startswith("?"))
     return actions
+
+
+@dataclass(frozen=True)
+class Schema:
+    """A STRIPS action: parameters, and precondition, add and delete atoms over them."""
+
+    params: tuple[str, ...]
+    pre: tuple[tuple[str, ...], ...]
+    add: tuple[tuple[str, ...], ...]
+    delete: tuple[tuple[str, ...], ...]
+
+    def ground(self, args: tuple[str, ...]) -> tuple[frozenset, frozenset, frozenset]:
+        bind = dict(zip(self.params, args, strict=False))
+
+        def sub(atoms):
+            return frozenset(tuple(bind.get(x, x) for x in atom) for atom in atoms)
+
+        return sub(self.pre), sub(self.add), sub(self.delete)
+
+
+def _literals(expr: list) -> tuple[list[tuple[str, ...]], list[tuple[str, ...]]]:
+    """(positive atoms, negated atoms) of a conjunction of literals."""
+    if not expr:
+        return [], []
+    if expr[0] == "and":
+        pos, neg = [], []
+        for part in expr[1:]:
+            p, n = _literals(part)
+            pos += p
+            neg += n
+        return pos, neg
+    if expr[0] == "not":
+        return [], [tuple(expr[1])]
+    return [tuple(expr)], []
+
+
+def domain_schemas(path: Path) -> dict[str, Schema]:
+    """The domain's STRIPS actions (positive preconditions; effects as add and delete lists)."""
+    text = Path(path).read_text(encoding="utf-8")
+    schemas = {}
+    for part in _tree(text, str(path)):
+        if not (isinstance(part, list) and len(part) > 1 and part[0] == ":action"):
+            continue
+        fields = {part[i]: part[i + 1] for i in range(2, len(part) - 1) if isinstance(part[i], str)}
+        params = tuple(p for p in fields.get(":parameters", []) if isinstance(p, str) and p.startswith("?"))
+        pre, _ = _literals(fields.get(":precondition", []))
+        add, delete = _literals(fields.get(":effect", []))
+        schemas[part[1]] = Schema(params, tuple(pre), tuple(add), tuple(delete))
+    return schemas

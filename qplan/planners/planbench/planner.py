@@ -26,14 +26,19 @@ from qplan.core.records import LLMCallEvent, StepEvent
 from qplan.planners.base import Outcome, Planner, PlannerOptions, PlanningTask
 from qplan.planners.planbench import prompts
 from qplan.planners.planbench.examples import example_plan, previous_instance
-from qplan.planners.planbench.extract import ExtractionError, blocksworld_plan, extract
+from qplan.planners.planbench.extract import (
+    ExtractionError,
+    blocksworld_plan,
+    extract,
+    tracked_actions,
+)
 from qplan.planners.planbench.feedback import (
     goal_message,
     precondition_message,
     read_atoms,
     unmet_preconditions,
 )
-from qplan.planners.planbench.pddl_text import domain_actions, read_problem
+from qplan.planners.planbench.pddl_text import domain_actions, domain_schemas, read_problem
 from qplan.planners.planbench.vocab import Vocabulary, vocabulary
 
 ROUNDS = 15  # PlanBench's threshold_feedback_amount
@@ -41,8 +46,9 @@ SYSTEM = (prompts.TEXTS / "system.txt").read_text(encoding="utf-8")
 
 
 class PlanBenchOptions(PlannerOptions):
-    prompt: Literal["one_shot", "zero_shot"] = Field(
-        "one_shot", description="one_shot: a solved example problem first (PlanBench's instance N-1); zero_shot: none")
+    prompt: Literal["one_shot", "zero_shot", "state_tracking"] = Field(
+        "one_shot", description="one_shot: a solved example problem first (PlanBench's instance N-1); zero_shot: "
+        "none; state_tracking: the example's plan with the state after every step (nl)")
     form: Literal["nl", "pddl"] = Field(
         "nl", description="nl: PlanBench's English wording (Blocksworld, Logistics); pddl: the domain and problem files")
     intro: Literal[prompts.INTRO_NAMES] = Field(
@@ -99,6 +105,8 @@ class PlanBenchIO(Planner):
             raise UsageError(f"planner {self.name} needs the problem's PDDL domain file")
         self.actions = domain_actions(info.domain_path)
         self.vocab: Vocabulary | None = vocabulary(task.view.style) or vocabulary(task.view.name)
+        if self.opts.prompt == "state_tracking" and self.opts.form != "nl":
+            raise UsageError("PlanBench's state-tracking prompt is in English: use -o form=nl")
         if self.opts.form == "nl" and self.vocab is None:
             raise UsageError(f"PlanBench words plans in English only for Blocksworld and Logistics; "
                              f"{info.key} is {task.view.name}: use -o form=pddl")
@@ -116,7 +124,7 @@ class PlanBenchIO(Planner):
     def build_prompt(self) -> str:
         info = self.task.problem
         example = self.example_problem()
-        if example is None and self.opts.prompt == "one_shot":
+        if example is None and self.opts.prompt != "zero_shot":
             self.oracle.note(f"no example problem beside {info.problem_path.name}: zero-shot prompt")
         final_newline = {"yes": True, "no": False}.get(self.opts.final_newline, not self.loop)
         plans_file = Path(self.opts.example_plans) if self.opts.example_plans else None
@@ -136,6 +144,10 @@ class PlanBenchIO(Planner):
         if example is not None:
             steps = [split_action(line) for line in plan]
             shown_nl = (read_problem(example), steps)
+            if self.opts.prompt == "state_tracking":
+                return prompts.tracked_prompt(prompts.intro(domain, variant), read_problem(info.problem_path),
+                                              self.vocab, shown_nl[0], steps, domain_schemas(info.domain_path),
+                                              final_newline)
         return prompts.nl_prompt(prompts.intro(domain, variant), read_problem(info.problem_path), self.vocab,
                                  shown_nl, final_newline)
 
@@ -152,6 +164,8 @@ class PlanBenchIO(Planner):
 
     def read_plan(self, reply: str) -> tuple[list[str], list[str]]:
         """(PDDL lines PlanBench extracts, the same in PlanBench's readable form)."""
+        if self.opts.prompt == "state_tracking":
+            reply = tracked_actions(reply)
         if self.opts.form == "nl" and self.vocab.domain == "blocksworld":
             return blocksworld_plan(reply, self.actions, self.vocab)
         plan = extract(reply, self.opts.form, self.actions, self.vocab)

@@ -22,7 +22,8 @@ from functools import cache
 from pathlib import Path
 
 from qplan.core.errors import UsageError
-from qplan.planners.planbench.pddl_text import ProblemFacts
+from qplan.planners.planbench.feedback import fact_list
+from qplan.planners.planbench.pddl_text import ProblemFacts, Schema
 from qplan.planners.planbench.vocab import Vocabulary
 
 TEXTS = Path(__file__).parent / "texts"
@@ -36,14 +37,16 @@ INTROS = {
         "clear_rule": "with the eleventh restriction (a block stacked on is no longer clear), as in "
                       "PlanBench's configuration and its back-prompting run",
         "clear_rule_space": "clear_rule with the space PlanBench's zero-shot runs have after it",
+        "state_tracking": "clear_rule and PlanBench's definition of plan correctness (state-tracking prompt)",
     },
     "logistics": {
         "base": "the actions without examples, as in the recorded one-shot run",
         "examples": "every action with a worked example, as in the recorded zero-shot run",
         "config": "base with the trailing spaces four action lines have in PlanBench's configuration",
+        "state_tracking": "examples and PlanBench's definition of plan correctness (state-tracking prompt)",
     },
 }
-INTRO_NAMES = ("auto", "base", "clear_rule", "clear_rule_space", "examples", "config")
+INTRO_NAMES = ("auto", "base", "clear_rule", "clear_rule_space", "examples", "config", "state_tracking")
 # The action lines of the Logistics introduction that PlanBench's configuration ends with a space.
 SPACED_LINES = ("Load a package into a truck.", "Unload a package from a truck.", "Unload a package from an airplane.",
                 "Drive a truck from one location to another location.")
@@ -58,6 +61,8 @@ def _text(name: str) -> str:
 
 def default_intro(domain: str, prompt: str, loop: bool = False) -> str:
     """The introduction PlanBench's recorded runs used for this prompt type."""
+    if prompt == "state_tracking":
+        return "state_tracking"
     if domain == "blocksworld":
         if loop:
             return "clear_rule"
@@ -70,6 +75,8 @@ def intro(domain: str, variant: str) -> str:
     if variant not in INTROS.get(domain, {}):
         choices = ", ".join(INTROS.get(domain, {})) or "none"
         raise UsageError(f"PlanBench has no {variant!r} introduction for {domain} (choose from {choices})")
+    if variant == "state_tracking":
+        return intro(domain, "clear_rule" if domain == "blocksworld" else "examples") + "\n" + _text("correctness")
     if domain == "logistics":
         if variant == "config":
             return "".join(line + " \n" if line in SPACED_LINES else line + "\n"
@@ -131,6 +138,42 @@ def nl_prompt(intro_text: str, problem: ProblemFacts, vocab: Vocabulary,
         text += statement(problem, vocab)
     else:
         text += statement(problem, vocab, ask=True)
+    return text + ("\n" if final_newline else "")
+
+
+def tracked_plan(init: list[tuple[str, ...]], plan: list[tuple[str, tuple[str, ...]]],
+                 schemas: dict[str, Schema], vocab: Vocabulary) -> str:
+    """The example's plan with the state tracked, PlanBench's state-tracking way: per step the
+    current state, the action, why it applies (its preconditions) and the resulting state, then
+    the final state and the verdict. States are worded as in PlanBench's feedback (sorted by
+    ``name_arg`` spelling)."""
+    state = frozenset(init)
+    text = ""
+    for number, (name, args) in enumerate(plan, start=1):
+        pre, add, delete = schemas[name].ground(tuple(args))
+        text += f"\n{number}. Current State: {fact_list(list(state), vocab)}\n"
+        state = (state - delete) | add
+        text += f"   Action: {vocab.action(name, args)}\n"
+        text += (f"   Reason: The above action is applicable in the current state because its preconditions; "
+                 f"{fact_list(list(pre), vocab)}, are satisfied in the current state.\n")
+        text += f"   Resulting State: {fact_list(list(state), vocab)}\n"
+    text += f"\nFinal State: {fact_list(list(state), vocab)}\n"
+    return text + "The goal conditions are satisfied in the final state. Hence, the above plan is valid.\n[PLAN END]\n"
+
+
+def tracked_statement(problem: ProblemFacts, vocab: Vocabulary, plan_text: str | None) -> str:
+    """A ``[STATEMENT]`` of PlanBench's state-tracking prompt (no full stop after the initial
+    facts, no blank line before "My plan"; ``plan_text`` from ``tracked_plan`` for the example)."""
+    init = fact_list(problem.init, vocab)
+    goal = fact_list(problem.goal, vocab)
+    return (f"\n[STATEMENT]\nAs initial conditions I have that, {init.strip()}\nMy goal is to have that {goal}.\n"
+            f"My plan is as follows:\n\n[PLAN]{plan_text or ''}")
+
+
+def tracked_prompt(intro_text: str, problem: ProblemFacts, vocab: Vocabulary, example: ProblemFacts,
+                   plan: list[tuple[str, tuple[str, ...]]], schemas: dict[str, Schema], final_newline: bool) -> str:
+    text = intro_text + tracked_statement(example, vocab, tracked_plan(example.init, plan, schemas, vocab))
+    text += tracked_statement(problem, vocab, None)
     return text + ("\n" if final_newline else "")
 
 
