@@ -124,6 +124,8 @@ class PlanBenchIO(Planner):
     def build_prompt(self) -> str:
         info = self.task.problem
         example = self.example_problem()
+        # without an example the prompt is zero-shot, and so is the reading of the reply
+        self.tracked = self.opts.prompt == "state_tracking" and example is not None
         if example is None and self.opts.prompt != "zero_shot":
             self.oracle.note(f"no example problem beside {info.problem_path.name}: zero-shot prompt")
         final_newline = {"yes": True, "no": False}.get(self.opts.final_newline, not self.loop)
@@ -144,7 +146,7 @@ class PlanBenchIO(Planner):
         if example is not None:
             steps = [split_action(line) for line in plan]
             shown_nl = (read_problem(example), steps)
-            if self.opts.prompt == "state_tracking":
+            if self.tracked:
                 return prompts.tracked_prompt(prompts.intro(domain, variant), read_problem(info.problem_path),
                                               self.vocab, shown_nl[0], steps, domain_schemas(info.domain_path),
                                               final_newline)
@@ -164,7 +166,7 @@ class PlanBenchIO(Planner):
 
     def read_plan(self, reply: str) -> tuple[list[str], list[str]]:
         """(PDDL lines PlanBench extracts, the same in PlanBench's readable form)."""
-        if self.opts.prompt == "state_tracking":
+        if self.tracked:
             reply = tracked_actions(reply)
         if self.opts.form == "nl" and self.vocab.domain == "blocksworld":
             return blocksworld_plan(reply, self.actions, self.vocab)
