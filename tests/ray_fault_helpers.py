@@ -52,9 +52,10 @@ def assert_clean_stop(stderr: str, out: Path) -> None:
     assert len(said) == 1 and lines[-1] == said[0], stderr
     progress = re.compile(r"^(bench: |  start |\[\d+/\d+\] )")
     assert all(progress.match(line) for line in lines[:-1]), stderr  # nothing of Ray's in between
-    assert "rerun the same command to resume" in said[0] and "Traceback" not in stderr
-    assert ResultsFile(out / "results.jsonl").repair() == 0
-    assert json.loads((out / "run.json").read_text())["sessions"][-1]["ended"]
+    assert "rerun the same command to resume" in said[0] and "Traceback" not in stderr, stderr
+    assert ResultsFile(out / "results.jsonl").repair() == 0, "a partial last line in results.jsonl"
+    session = json.loads((out / "run.json").read_text())["sessions"][-1]
+    assert session["ended"], f"run.json's last session did not end: {session}"
 
 
 def env_for(head, control: Path) -> dict:
@@ -79,19 +80,19 @@ def ctrl_c_trial(folder: Path, out: Path, address: str, env: dict, rng, total: i
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=180)
     if proc.returncode == 0:  # it finished before the signal landed
-        assert len(keys(results)) == total
+        assert len(keys(results)) == total, (keys(results), stderr)
         return "finished before the signal"
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == 130, f"exit {proc.returncode}: {stderr}"
     if not (out / "run.json").exists():  # interrupted while connecting: nothing written
-        assert kept_count(stderr) == 0
+        assert kept_count(stderr) == 0, stderr
         return "interrupted while connecting, nothing written"
     assert_clean_stop(stderr, out)
     kept = kept_count(stderr)
-    assert kept == len(keys(results))
+    assert kept == len(keys(results)), f"said {kept} kept, the file holds {len(keys(results))} rows: {stderr}"
     resumed = finish(args, env)
     assert resumed.returncode == 0, resumed.stderr
     found = keys(results)
-    assert len(found) == total and len(set(found)) == total
+    assert len(found) == total and len(set(found)) == total, f"{len(found)} rows, {len(set(found))} runs: {resumed.stdout}"
     return f"exit 130 with {kept} kept; resumed to {total} rows, one per run"
 
 
@@ -108,15 +109,15 @@ def head_stop_trial(folder: Path, out: Path, control: Path, head_node, total: in
             time.sleep(0.05)
         head.stop()  # this cluster only, as `ray stop` on its machine would stop it
         _, stderr = proc.communicate(timeout=240)
-    assert proc.returncode == 1, stderr
+    assert proc.returncode == 1, f"exit {proc.returncode}: {stderr}"
     assert_clean_stop(stderr, out)
-    assert "Ray session ended" in stderr
+    assert "Ray session ended" in stderr, stderr
     kept = kept_count(stderr)
-    assert kept == len(keys(results))
+    assert kept == len(keys(results)), f"said {kept} kept, the file holds {len(keys(results))} rows: {stderr}"
     (control / "latency").unlink()
     with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as again:
         resumed = finish(bench_args(folder, out, again.address), env_for(again, control))
     assert resumed.returncode == 0, resumed.stderr
     found = keys(results)
-    assert len(found) == total and len(set(found)) == total
+    assert len(found) == total and len(set(found)) == total, f"{len(found)} rows, {len(set(found))} runs"
     return f"exit 1, one line, {kept} kept; resumed on a new cluster to {total} rows, one per run"

@@ -156,3 +156,18 @@ def test_sigterm_inside_a_bench_is_ctrl_c_and_remembered():
     with pytest.raises(KeyboardInterrupt), terminate_as_interrupt():
         signal.raise_signal(signal.SIGTERM)
     assert last_signal() == signal.SIGTERM
+
+
+def test_a_signal_while_a_run_is_recorded_waits_for_the_record_to_be_whole():
+    from qplan.bench.signals import recording
+
+    steps = []
+    with pytest.raises(KeyboardInterrupt), terminate_as_interrupt():
+        with recording():
+            signal.raise_signal(signal.SIGINT)
+            steps.append("row written")
+            signal.raise_signal(signal.SIGTERM)
+            steps.append("counted")
+        steps.append("not reached")
+    assert steps == ["row written", "counted"]
+    assert last_signal() == signal.SIGTERM

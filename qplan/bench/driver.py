@@ -227,10 +227,11 @@ class Bench:
             executor.cancel()
         finally:
             self._stop.set()
-            try:
-                self.write_manifest(previous, len(runs), tally, ended=True)
-            except OSError:
-                pass  # the results are what matters; a full disk is reported by the caller
+            with signals.recording():  # a second Ctrl-C waits for the session to be marked ended
+                try:
+                    self.write_manifest(previous, len(runs), tally, ended=True)
+                except OSError:
+                    pass  # the results are what matters; a full disk is reported by the caller
         return outcome
 
     def _loop(self, executor, todo: list[RunSpec], tally: Tally, outcome: BenchOutcome, on_result,
@@ -253,7 +254,8 @@ class Bench:
                 break
             for done in executor.wait(WAIT_S):
                 in_flight -= 1
-                self._finish(done, tally, outcome, on_result)
+                with signals.recording():
+                    self._finish(done, tally, outcome, on_result)
             if executor.lost is not None:
                 outcome.executor_lost = executor.lost
                 self._stop.set()

@@ -23,23 +23,46 @@ def last_signal() -> int | None:
     return _received[-1] if _received else None
 
 
+_recording = threading.local()
+
+
 @contextlib.contextmanager
 def terminate_as_interrupt():
-    """While inside, SIGTERM raises KeyboardInterrupt in the main thread."""
+    """While inside, SIGTERM raises KeyboardInterrupt in the main thread, as Ctrl-C does --
+    except inside ``recording()``, where both wait for the record to be whole."""
     _received.clear()
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
-    def on_term(signum, _frame):
-        _received.append(signum)
+    def on_signal(signum, _frame):
+        if signum == signal.SIGTERM:
+            _received.append(signum)
+        if getattr(_recording, "depth", 0):
+            _recording.pending = True
+            return
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, on_term)
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def recording():
+    """A finished run being recorded (its trace, its row, its count): Ctrl-C and SIGTERM wait
+    for the end of it, so the rows in the file and the runs counted as kept are always equal."""
+    _recording.depth = getattr(_recording, "depth", 0) + 1
+    try:
+        yield
+    finally:
+        _recording.depth -= 1
+        if not _recording.depth and getattr(_recording, "pending", False):
+            _recording.pending = False
+            raise KeyboardInterrupt
 
 
 def worker_init(parent_pid: int) -> None:
