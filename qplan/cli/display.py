@@ -3,10 +3,18 @@
 from __future__ import annotations
 
 from rich.console import Console
-from rich.markup import escape
+from rich.markup import escape as _markup_escape
 from rich.table import Table
 
+from qplan.cli.safe_text import printable
+
 from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult, StepEvent
+
+
+def escape(text: str) -> str:
+    """Text from a run (model replies, feedback, file names) safe for the terminal: control
+    characters shown escaped, rich markup shown as written."""
+    return _markup_escape(printable(str(text), keep_newlines=True))
 
 
 def query_line(event: QueryEvent, budget: str | None = None) -> str:

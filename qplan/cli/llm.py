@@ -11,6 +11,7 @@ import typer
 
 from qplan.cli import options as opt
 from qplan.cli.errors import clean_exit
+from qplan.cli.safe_text import printable
 
 app = typer.Typer(help="The LLM layer: one-off calls, the call log and usage totals.", no_args_is_help=True,
                   rich_markup_mode=None)
@@ -21,7 +22,7 @@ def _when(at: float) -> str:
 
 
 def _short(text: str | None, width: int = 60) -> str:
-    flat = " ".join((text or "").split())
+    flat = printable(" ".join((text or "").split()))
     return flat if len(flat) <= width else flat[: width - 1] + "…"
 
 
@@ -79,12 +80,14 @@ def log(
     for row in rows:
         status = "error" if row.error else ("hit" if row.cached else "call")
         cost = "?" if row.cost_usd is None else f"${row.cost_usd:.5f}"
-        print(f"#{row.id} {_when(row.at)} {row.model} [{status}] run={row.run_id or '-'} "
+        print(f"#{row.id} {_when(row.at)} {printable(row.model)} [{status}] run={printable(row.run_id or '-')} "
               f"{row.prompt_tokens}+{row.completion_tokens} tok {cost} {row.latency_s:.2f}s")
         prompt = row.messages[-1]["content"] if row.messages else ""
         if full:
-            print("  prompt:\n" + "\n".join("    " + line for line in str(prompt).splitlines()))
-            print("  reply:\n" + "\n".join("    " + line for line in (row.response or row.error or "").splitlines()))
+            # Replies are the model's text: control characters are shown escaped, never sent raw.
+            print("  prompt:\n" + "\n".join("    " + printable(line) for line in str(prompt).splitlines()))
+            print("  reply:\n" + "\n".join("    " + printable(line)
+                                            for line in (row.response or row.error or "").splitlines()))
         else:
             print(f"  > {_short(prompt)}")
             print(f"  < {_short(row.response if row.response is not None else row.error)}")

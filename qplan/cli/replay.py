@@ -86,10 +86,19 @@ def replay(
 
 
 def _pause() -> bool:
-    """Wait for a key; False when the user asks to quit."""
-    if not sys.stdin.isatty():
-        return sys.stdin.readline() != ""
-    return typer.getchar() not in ("q", "Q", "\x03")
+    """Wait for a key (a line when stdin is not a terminal); False when the user asks to quit
+    or the input has ended."""
+    stdin = sys.stdin
+    try:
+        if stdin is None or not stdin.isatty():
+            if stdin is None:
+                return False
+            line = stdin.readline()
+            return line != "" and line.strip() not in ("q", "Q")
+        print("-- any key: next event, q: quit --", file=sys.stderr, flush=True)
+        return typer.getchar() not in ("q", "Q", "\x03")
+    except (EOFError, OSError, ValueError):  # input closed or gone: stop like q
+        return False
 
 
 def _is_transcripts(path: Path) -> bool:

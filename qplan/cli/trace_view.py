@@ -5,10 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from rich.console import Console
-from rich.markup import escape
 from rich.panel import Panel
 
-from qplan.cli.display import query_line
+from qplan.cli.display import escape, query_line
 from qplan.core.records import LLMCallEvent, NoteEvent, QueryEvent, StepEvent, Trace
 
 
@@ -47,7 +46,7 @@ class TraceView:
                      f"{event.prompt_tokens}+{event.completion_tokens} tokens"
                      + (" · cached" if event.cached else ""))
             messages = event.messages if self.full else event.messages[-1:]
-            body = "\n\n".join(f"[dim]{m['role']}:[/dim] {escape(m['content'])}" for m in messages)
+            body = "\n\n".join(f"[dim]{escape(m['role'])}:[/dim] {escape(m['content'])}" for m in messages)
             c.print(Panel(body + "\n\n[bold]reply:[/bold] " + escape(event.text), title=escape(title),
                           title_align="left"), highlight=False)
         elif isinstance(event, StepEvent):

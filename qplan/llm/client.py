@@ -31,7 +31,7 @@ from qplan.llm import rate_limits as limits
 from qplan.llm.context import looks_like_overflow
 from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
 from qplan.llm.providers import import_litellm
-from qplan.llm.secrets import redact
+from qplan.llm.secrets import redact, remember_url
 from qplan.llm.store import CachedReply, Store
 
 CACHE_MODES = ("on", "off", "only")
@@ -140,6 +140,7 @@ class LLMClient:
         self._calls_per_problem: Counter[str] = Counter()
         self._lock = threading.Lock()
         self._windows: dict[str, int | None] = {}
+        remember_url(self.settings.api_base)
 
     def context_window(self, model: str) -> int | None:
         if self.settings.context_tokens:
@@ -164,8 +165,10 @@ class LLMClient:
     def complete(self, messages: list[dict[str, str]], model: str, *, temperature: float = 0.7,
                  seed: int | None = None, max_tokens: int | None = None, stop: list[str] | None = None,
                  metadata: dict[str, object] | None = None) -> Completion:
+        # The cache key and the call log see the server without its credentials, so a trace
+        # (which stores the redacted address) reruns from the same cache rows.
         params = {"temperature": temperature, "seed": seed, "max_tokens": max_tokens, "stop": stop,
-                  "api_base": self.settings.api_base}
+                  "api_base": redact(self.settings.api_base) if self.settings.api_base else None}
         base = cache_key(model, messages, params, 0)
         metadata = dict(metadata or {})
         with self._lock:
@@ -203,9 +206,11 @@ class LLMClient:
         check_model_string(litellm, model)
         kwargs: dict[str, object] = {"model": model, "messages": messages, "temperature": params["temperature"],
                                      "timeout": self._time_left(), "num_retries": 0, "metadata": metadata}
-        for name in ("seed", "max_tokens", "stop", "api_base"):
+        for name in ("seed", "max_tokens", "stop"):
             if params[name] is not None:
                 kwargs[name] = params[name]
+        if self.settings.api_base:
+            kwargs["api_base"] = self.settings.api_base
         api_key = resolve_api_key(self.settings.api_key, self.settings.api_base)
         if api_key:
             kwargs["api_key"] = api_key

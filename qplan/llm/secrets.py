@@ -22,6 +22,11 @@ PROVIDER_VARIABLES = (
 )
 _KEY_SHAPES = re.compile(r"\b(sk-[A-Za-z0-9_\-]{6,}|sk-ant-[A-Za-z0-9_\-]{6,}|gsk_[A-Za-z0-9]{6,}|hf_[A-Za-z0-9]{6,}|AIza[0-9A-Za-z_\-]{10,})")
 MARK = "[redacted]"
+# Credentials inside URLs: the user:password part of http://user:password@host/..., and the
+# values of query parameters named like a credential (?key=..., &api_key=..., &token=...).
+_URL_USERINFO = re.compile(r"(\b[A-Za-z][A-Za-z0-9+.\-]*://)[^\s/?#@\"'<>\\]+@")
+_CREDENTIAL_PARAM_NAME = r"[A-Za-z0-9_.\-]*(?:key|token|secret|password|passwd|pwd|sig|signature|auth)"
+_URL_CREDENTIAL_PARAM = re.compile(rf"([?&;]{_CREDENTIAL_PARAM_NAME}=)[^&#\s\"'<>\\]+", re.IGNORECASE)
 
 _remembered: set[str] = set()
 _lock = threading.Lock()
@@ -45,13 +50,33 @@ def secrets() -> list[str]:
 
 
 def redact(text: str) -> str:
-    """Replace the values of key-like environment variables and key-shaped strings."""
+    """Replace the values of key-like environment variables, key-shaped strings and
+    credentials written into URLs."""
     if not text:
         return text
     for value in secrets():
         if value in text:
             text = text.replace(value, MARK)
+    text = _URL_USERINFO.sub(lambda m: m.group(1) + MARK + "@", text)
+    text = _URL_CREDENTIAL_PARAM.sub(lambda m: m.group(1) + MARK, text)
     return _KEY_SHAPES.sub(MARK, text)
+
+
+def remember_url(url: str | None) -> None:
+    """Treat the password and credential parameters written into ``url`` as secrets, so an
+    error message quoting just the password (not the whole URL) is redacted too."""
+    if not url:
+        return
+    from urllib.parse import parse_qsl, urlsplit
+
+    try:
+        parts = urlsplit(url)
+        remember(parts.password)
+        for name, value in parse_qsl(parts.query):
+            if re.fullmatch(_CREDENTIAL_PARAM_NAME, name, re.IGNORECASE):
+                remember(value)
+    except ValueError:
+        pass
 
 
 def redact_value(value):

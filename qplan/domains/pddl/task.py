@@ -13,10 +13,13 @@ from pathlib import Path
 
 from qplan.core.actions import format_action
 from qplan.core.errors import InputFileError, PDDLError
+from qplan.domains.bounds import Clock
+from qplan.domains.bounds import current as current_limits
 from qplan.domains.pddl.sexpr import SExpr, parse
 
 Atom = tuple[str, ...]
 SUPPORTED_REQUIREMENTS = {":strips", ":typing"}
+_CHECK_EVERY = 4096  # bindings between two looks at the clock and the memory in use
 
 
 @dataclass(frozen=True)
@@ -305,12 +308,16 @@ def load_problem(path: str | Path, domain: Domain) -> Problem:
 
 # -- grounding ----------------------------------------------------------------
 
-def ground(domain: Domain, problem: Problem) -> list[Operator]:
+def ground(domain: Domain, problem: Problem, clock: Clock | None = None) -> list[Operator]:
     """Ground every action whose preconditions are reachable in the relaxed problem.
 
     Operators are returned sorted by their canonical text, so the order of valid actions
-    never depends on hashing.
+    never depends on hashing. ``clock`` (default: the current load limits) stops grounding
+    with LoadLimitError at the deadline or the memory cap.
     """
+    clock = clock or current_limits().start()
+    what = f"grounding {problem.path or problem.name}"
+    tried = 0
     objects = {**domain.constants, **problem.objects}
     by_type: dict[str, list[str]] = {}
     for param_type in {t for s in domain.schemas.values() for _, t in s.params}:
@@ -324,6 +331,9 @@ def ground(domain: Domain, problem: Problem) -> list[Operator]:
         index = _index(reachable)
         for schema in domain.schemas.values():
             for binding in _bindings(schema, index, by_type):
+                tried += 1
+                if tried % _CHECK_EVERY == 0:
+                    clock.check(what, f"{len(operators):,} actions grounded")
                 op = _instantiate(schema, binding)
                 if op.text in operators:
                     continue

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from qplan.core.actions import atom_text, find_actions, format_action, pddlgym_form, split_action
 from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
+from qplan.domains.bounds import Clock
 from qplan.domains.pddl.task import (
     Atom,
     Domain,
@@ -57,11 +58,11 @@ class PDDLWorld:
 
     backend = "pddlgym"
 
-    def __init__(self, domain: Domain, problem: Problem):
+    def __init__(self, domain: Domain, problem: Problem, clock: Clock | None = None):
         self.domain = domain
         self.problem = problem
         self.name = domain.name
-        self.operators: list[Operator] = ground(domain, problem)
+        self.operators: list[Operator] = ground(domain, problem, clock)
         self._by_text = {op.text: op for op in self.operators}
         self._schemas = {name: len(s.params) for name, s in domain.schemas.items()}
         self._goal = frozenset(problem.goal)
@@ -69,9 +70,9 @@ class PDDLWorld:
         self._valid_cache: dict[PDDLState, tuple[str, ...]] = {}
 
     @classmethod
-    def from_files(cls, domain_path: str | Path, problem_path: str | Path) -> PDDLWorld:
+    def from_files(cls, domain_path: str | Path, problem_path: str | Path, clock: Clock | None = None) -> PDDLWorld:
         domain = load_domain(domain_path)
-        return cls(domain, load_problem(problem_path, domain))
+        return cls(domain, load_problem(problem_path, domain), clock)
 
     # -- WorldModel protocol ------------------------------------------------
     def initial_state(self) -> PDDLState:

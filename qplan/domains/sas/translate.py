@@ -30,10 +30,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from qplan.core.errors import PDDLError, PlannerFailure
+from qplan.domains.bounds import MEMORY_ENV, Clock, LoadLimitError
+from qplan.domains.bounds import current as current_limits
 
 TIMEOUT_S = 300.0  # per problem; large IPC problems take minutes to ground
 KEEP_OPTIONS = ("--keep-unimportant-variables", "--keep-no-ops", "--keep-unreachable-facts")
 _INPUT_ERROR = 31  # the translator's exit code for a file it cannot parse
+_OUT_OF_MEMORY = 20  # ... and for running out of memory
+# The translator run in a child whose address space is capped first (argv[1], in bytes), so a
+# huge grounding ends with a MemoryError there instead of exhausting the machine. The cap is
+# set inside the child rather than with preexec_fn, which is unsafe in a threaded bench.
+_RUN_CAPPED = (
+    "import resource, runpy, sys\n"
+    "limit = int(sys.argv[1])\n"
+    "soft, hard = resource.getrlimit(resource.RLIMIT_AS)\n"
+    "if hard == resource.RLIM_INFINITY or hard > limit:\n"
+    "    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))\n"
+    "sys.argv = ['fast_downward.translate', *sys.argv[2:]]\n"
+    "runpy.run_module('fast_downward.translate', run_name='__main__', alter_sys=True)\n"
+)
 
 
 @dataclass(frozen=True)
@@ -65,22 +80,42 @@ class SASTask:
     translate_s: float = 0.0
 
 
-def translate(domain: str | Path, problem: str | Path, timeout_s: float | None = None) -> SASTask:
-    """Ground ``problem`` with Fast Downward's translator; raises PDDLError when it cannot read it."""
+def translate(domain: str | Path, problem: str | Path, timeout_s: float | None = None,
+              clock: Clock | None = None) -> SASTask:
+    """Ground ``problem`` with Fast Downward's translator; raises PDDLError when it cannot read it,
+    LoadLimitError when it passes the deadline or the memory cap of ``clock``."""
+    clock = clock or current_limits().start()
     timeout_s = TIMEOUT_S if timeout_s is None else timeout_s
+    left = clock.left_s()
+    by_deadline = left is not None and left < timeout_s
+    if by_deadline:
+        timeout_s = max(0.1, left)
+    memory = clock.memory_mb * 2**20
     with tempfile.TemporaryDirectory(prefix="qplan-sas-") as work:
         sas_file = Path(work) / "output.sas"
-        cmd = [sys.executable, "-m", "fast_downward.translate", str(Path(domain).resolve()),
+        cmd = [sys.executable, "-c", _RUN_CAPPED, str(memory), str(Path(domain).resolve()),
                str(Path(problem).resolve()), "--sas-file", str(sas_file), *KEEP_OPTIONS]
         started = time.perf_counter()
         try:
             proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)
         except subprocess.TimeoutExpired as exc:
+            if by_deadline:
+                raise LoadLimitError(f"grounding {problem} (Fast Downward's translator) stopped at the "
+                                     f"--deadline of {clock.deadline_s:g} s; the problem is too big to "
+                                     "ground in that time") from exc
             raise PlannerFailure(f"Fast Downward's translator ran past {timeout_s:.0f} s on {problem}") from exc
         elapsed = time.perf_counter() - started
+        if proc.returncode == _OUT_OF_MEMORY or (proc.returncode != 0 and "MemoryError" in proc.stderr + proc.stdout):
+            raise LoadLimitError(f"grounding {problem} (Fast Downward's translator) stopped at the memory "
+                                 f"limit of {clock.memory_mb} MB; the problem is too big to ground "
+                                 f"(set {MEMORY_ENV} to allow more)")
         if proc.returncode != 0 or not sas_file.is_file():
             raise PDDLError(f"Fast Downward's translator cannot ground {problem}: {_reason(proc)}")
-        task = read_sas(sas_file.read_text())
+        clock.check(f"grounding {problem}")
+        try:
+            task = read_sas(sas_file.read_text())
+        except MemoryError:
+            raise LoadLimitError(f"grounding {problem}: its SAS+ task does not fit in memory") from None
     task.translate_s = elapsed
     return task
 

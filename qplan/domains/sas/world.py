@@ -14,6 +14,8 @@ from pathlib import Path
 
 from qplan.core.actions import atom_text, find_actions, format_action, pddlgym_form, split_action
 from qplan.core.errors import ActionSyntaxError, InvalidAction, PDDLError
+from qplan.domains.bounds import Clock
+from qplan.domains.bounds import current as current_limits
 from qplan.domains.generic_render import render_goal
 from qplan.domains.render import Renderer, domain_description
 from qplan.domains.sas.parsed import ParsedTask, condition_text, effect_text, parse_task
@@ -82,11 +84,13 @@ class SASWorld:
         self._static = frozenset(parsed.init - fluent)
 
     @classmethod
-    def from_files(cls, domain_path: str | Path, problem_path: str | Path) -> SASWorld:
+    def from_files(cls, domain_path: str | Path, problem_path: str | Path, clock: Clock | None = None) -> SASWorld:
+        clock = clock or current_limits().start()
         check_supported(domain_path, "domain")
         check_supported(problem_path, "problem")
         parsed = parse_task(domain_path, problem_path)
-        return cls(parsed, translate(domain_path, problem_path), str(domain_path), str(problem_path))
+        clock.check(f"reading {problem_path}")
+        return cls(parsed, translate(domain_path, problem_path, clock=clock), str(domain_path), str(problem_path))
 
     # -- WorldModel protocol ------------------------------------------------
     def initial_state(self) -> SASState:
