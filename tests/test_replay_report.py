@@ -174,3 +174,52 @@ def test_report_on_a_real_bench(tmp_path):
     out = runner.invoke(app, ["report", str(tmp_path / "b"), "--format", "json"])
     row = json.loads(out.stdout)["rows"][0]
     assert row["runs"] == 3 and row["planner"] == "classical" and row["optimality"] is not None
+
+
+ESCAPES = "\x1b]0;PWNTITLE\x07\x1b[31m"
+
+
+def test_replay_shows_terminal_escapes_from_a_reply_escaped(tmp_path):
+    problem = tmp_path / "small.pddl"
+    small_problem(tmp_path)
+    scripted("esc").enqueue(SEQ + "unstack(a,b) " + ESCAPES, SEQ + ", ".join(PLAN))
+    trace = tmp_path / "trace.json"
+    solved = runner.invoke(app, ["solve", str(problem), "--domain", "domains/blocksworld/domain.pddl",
+                                 "--planner", "boomerang", "--model", "fake/esc", "--trace", str(trace), "--json"])
+    assert solved.exit_code == 0, solved.stderr
+    for args in (["replay", str(trace)], ["replay", str(trace), "--full"], ["llm", "log", "--full"],
+                 ["llm", "log"]):
+        out = runner.invoke(app, args)
+        assert out.exit_code == 0, out.stderr
+        assert "\x1b" not in out.stdout and "\x07" not in out.stdout, args
+        if "--full" in args or args[0] == "replay":
+            assert "PWNTITLE" in out.stdout and "\\x1b" in out.stdout, args
+
+
+def test_replay_step_with_stdin_closed_or_at_its_end_ends_cleanly(tmp_path, monkeypatch):
+    import subprocess
+    import sys
+
+    import typer
+
+    from qplan.cli import replay as replay_cli
+
+    trace, _ = solved_trace(tmp_path)
+    done = subprocess.run(f'"{sys.executable}" -m qplan replay "{trace}" --step <&-', shell=True,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "internal error" not in done.stderr
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    def ctrl_d():
+        raise EOFError  # what click's getchar raises for Ctrl-D on a terminal
+
+    monkeypatch.setattr(sys, "stdin", Terminal())
+    monkeypatch.setattr(typer, "getchar", ctrl_d)
+    errors = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", errors)
+    assert replay_cli._pause() is False
+    assert "q: quit" in errors.getvalue()  # a terminal user is told what the wait is for
