@@ -145,3 +145,34 @@ def test_malformed_problems_give_one_clear_message(text, message):
 def test_world_from_files_reports_missing_files(tmp_path):
     with pytest.raises(InputFileError, match="domain file not found"):
         PDDLWorld.from_files(tmp_path / "nope.pddl", tmp_path / "p.pddl")
+
+
+def _many_blocks(tmp_path, count: int):
+    """A Blocksworld problem with ``count`` blocks: about 2·count² ground actions."""
+    names = [f"b{i}" for i in range(count)]
+    init = " ".join(f"(ontable {n}) (clear {n})" for n in names)
+    path = tmp_path / f"blocks{count}.pddl"
+    path.write_text(f"(define (problem many) (:domain blocksworld) (:objects {' '.join(names)})\n"
+                    f"(:init (handempty) {init})\n(:goal (and (on b0 b1))))\n")
+    return path
+
+
+def test_grounding_a_huge_problem_stops_at_the_deadline_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    big = _many_blocks(tmp_path, 700)
+    result = CliRunner().invoke(app, ["solve", str(big), "--domain", str(DOMAINS / "blocksworld" / "domain.pddl"), "--planner", "bfs",
+                                      "--budget", "5", "--deadline", "0.3"])
+    assert result.exit_code == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"grounding {big} stopped at the --deadline of 0.3 s" in lines[0], result.stderr
+
+
+def test_grounding_stops_at_the_memory_limit(tmp_path):
+    from qplan.domains.bounds import LoadLimitError, LoadLimits, resident_mb
+
+    big = _many_blocks(tmp_path, 700)
+    with pytest.raises(LoadLimitError, match="stopped at the memory limit of .* MB .*QPLAN_MEMORY_MB"):
+        load_problem(big, DOMAINS / "blocksworld" / "domain.pddl", world="pddlgym", limits=LoadLimits(memory_mb=int(resident_mb()) + 30))

@@ -265,3 +265,36 @@ def test_sas_world_agrees_with_val_on_recorded_planbench_plans():
             assert verdict.valid == record["val_valid"], (filename, record["instance"], record["model"])
             checked[verdict.valid] += 1
     assert checked[True] > 10 and checked[False] > 10
+
+
+def _many_blocks(tmp_path, count: int):
+    names = [f"b{i}" for i in range(count)]
+    init = " ".join(f"(ontable {n}) (clear {n})" for n in names)
+    path = tmp_path / f"blocks{count}.pddl"
+    path.write_text(f"(define (problem many) (:domain blocksworld) (:objects {' '.join(names)})\n"
+                    f"(:init (handempty) {init})\n(:goal (and (on b0 b1))))\n")
+    return path
+
+
+def test_translation_of_a_huge_problem_stops_at_the_deadline_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    big = _many_blocks(tmp_path, 700)
+    result = CliRunner().invoke(app, ["solve", str(big), "--domain", str(DOMAINS / "blocksworld" / "domain.pddl"),
+                                      "--world", "sas", "--planner", "bfs", "--budget", "5", "--deadline", "1"])
+    assert result.exit_code == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "stopped at the --deadline of 1 s" in lines[0] and str(big) in lines[0], lines
+
+
+@pytest.mark.slow
+def test_translation_stops_at_the_memory_limit(tmp_path):
+    from qplan.domains.bounds import LoadLimitError, limits
+
+    big = _many_blocks(tmp_path, 700)
+    # The deadline only keeps the test short should the cap not bite.
+    with limits(deadline_s=60, memory_mb=100), pytest.raises(
+            LoadLimitError, match="translator\\) stopped at the memory limit of 100 MB"):
+        SASWorld.from_files(DOMAINS / "blocksworld" / "domain.pddl", big)

@@ -71,6 +71,9 @@ def bench(
     from qplan.domains.backends import WORLDS
 
     opt.choice(world, WORLDS, "world model")
+    from qplan.domains import bounds
+
+    bounds.use(deadline_s=deadline)  # reading every problem first obeys --deadline per problem
     config = BenchConfig(
         problems=[str(p) for p in problems], planners=[p.strip() for p in planner.split(",") if p.strip()], out=out,
         model=model, seeds=_ints(seeds), budget=budget, accounting=accounting,

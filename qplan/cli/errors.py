@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextvars
 import functools
 import os
 import sys
@@ -28,7 +29,9 @@ def clean_exit(fn: F) -> F:
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
-            return fn(*args, **kwargs)
+            # Each command in a context of its own: settings it makes for its duration (the
+            # load limits of --deadline) end with it, also when commands run in one process.
+            return contextvars.copy_context().run(fn, *args, **kwargs)
         except QplanError as exc:
             raise fail(str(exc), exc.exit_code) from None
         except KeyboardInterrupt:

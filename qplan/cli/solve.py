@@ -60,7 +60,9 @@ def solve(
     from qplan.domains.backends import WORLDS
 
     opt.choice(world, WORLDS, "world model")
-    loaded = load_problem(problem, domain, world)
+    from qplan.domains.bounds import LoadLimits
+
+    loaded = load_problem(problem, domain, world, LoadLimits(deadline_s=deadline))
     console = Console()
     live = None
     if not json_out and console.is_terminal:

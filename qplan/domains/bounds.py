@@ -96,6 +96,14 @@ def current() -> LoadLimits:
     return _current.get()
 
 
+def use(deadline_s: float | None = None, memory_mb: int | None = None) -> LoadLimits:
+    """Load problems under these limits from now on in this context: a command's --deadline.
+    (The CLI runs each command in a context of its own, so they end with the command.)"""
+    chosen = LoadLimits(deadline_s, memory_mb)
+    _current.set(chosen)
+    return chosen
+
+
 @contextlib.contextmanager
 def limits(deadline_s: float | None = None, memory_mb: int | None = None) -> Iterator[LoadLimits]:
     """Load problems under these limits inside the block (this thread and context only)."""

@@ -8,6 +8,7 @@ from pathlib import Path
 from qplan.core.errors import InputFileError, PDDLError
 from qplan.core.problem import LoadedProblem
 from qplan.domains.backends import open_pddl_world
+from qplan.domains.bounds import LoadLimits
 
 META_FILE = "meta.json"
 
@@ -48,7 +49,8 @@ def _read_json(path: Path) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto") -> LoadedProblem:
+def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto",
+                 limits: LoadLimits | None = None) -> LoadedProblem:
     problem_path = Path(problem)
     if not problem_path.exists() and problem_path.with_suffix(".json").is_file():
         problem_path = problem_path.with_suffix(".json")  # domains/cooking/base_cook
@@ -59,7 +61,7 @@ def load_problem(problem: str | Path, domain: str | Path | None = None, world: s
     if not problem_path.is_file():
         raise InputFileError(f"problem file not found: {problem_path}")
     domain_path = Path(domain) if domain else find_domain(problem_path)
-    world_model = open_pddl_world(domain_path, problem_path, world)
+    world_model = open_pddl_world(domain_path, problem_path, world, limits)
     return LoadedProblem(
         world=world_model,
         key=problem_key(problem_path),
