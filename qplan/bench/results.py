@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -117,7 +118,23 @@ def load_results(run_dirs: list[str | Path]) -> list[RunResult]:
         path = path / "results.jsonl" if path.is_dir() else path
         if not path.is_file():
             raise UsageError(f"no results.jsonl in {run_dir}")
-        out.extend(iter_results(path))
+        for result in iter_results(path):
+            _check_names(result, path)
+            out.append(result)
     return latest_per_run(out)
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+
+def _check_names(result: RunResult, path: Path) -> None:
+    """A row whose names hold control characters was edited or damaged: they would end up in
+    file names, figures and terminals, so the report refuses the file."""
+    for name in ("domain", "planner", "model", "problem", "trace_file"):
+        value = getattr(result, name)
+        if isinstance(value, str) and _CONTROL.search(value):
+            shown = _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", value)[:80]
+            raise UsageError(f"{path}: a row's {name} holds control characters ({shown}); "
+                             "the file was edited or damaged")
 
 

@@ -18,15 +18,14 @@ def load_trace(path: str | Path) -> Trace:
     p = Path(path)
     if not p.is_file():
         raise InputFileError(f"trace file not found: {p}")
-    text = p.read_text()
+    text = p.read_text(errors="replace")
     try:
         trace = Trace.model_validate_json(p.read_bytes())
     except (ValidationError, ValueError) as exc:
         hint = _not_a_trace(text)
         if hint:
             raise InputFileError(f"{p} is {hint}, not a trace; traces are the files in RUN_DIR/traces/") from None
-        first = str(exc).splitlines()
-        raise InputFileError(f"cannot read trace {p}: {first[1] if len(first) > 1 else first[0]}"[:300]) from None
+        raise InputFileError(f"cannot read trace {p}: {_reason(exc)}"[:300]) from None
     except OSError as exc:
         raise InputFileError(f"cannot read trace {p}: {exc.strerror}") from None
     check_trace(trace, p)
@@ -50,7 +49,21 @@ def _not_a_trace(text: str) -> str | None:
         return "a bench manifest (run.json)"
     if isinstance(data, dict) and "wmq" in data and "events" not in data:
         return "a run result"
+    if isinstance(data, dict) and "instances" in data and "task" in data:
+        return "a PlanBench results file (prompts and model replies of PlanBench's own runs)"
     return None
+
+
+def _reason(exc: Exception) -> str:
+    """Why a file is not a trace, in words that quote none of its contents (a shared run
+    folder is untrusted: its files may hold anything)."""
+    if isinstance(exc, ValidationError):
+        errors = exc.errors(include_input=False, include_url=False)
+        if errors and errors[0]["type"] != "json_invalid":
+            where = ".".join(str(part) for part in errors[0]["loc"]) or "the top level"
+            return f"{where}: {errors[0]['msg']}"
+    return ("it is not JSON (a plan or text file?); a trace is the JSON file qplan writes with --trace "
+            "or into RUN_DIR/traces/")
 
 
 def _bad(path: Path | str, what: str) -> InputFileError:

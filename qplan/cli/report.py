@@ -25,10 +25,58 @@ def run_details(run_dirs: list[Path]) -> list[dict]:
         manifest = folder / "run.json"
         if manifest.is_file():
             try:
-                out.append({"folder": str(folder), **json.loads(manifest.read_text())})
+                data = json.loads(manifest.read_text(errors="replace"))
             except ValueError:
                 continue
+            problem = _not_a_manifest(data)
+            if problem:
+                raise UsageError(f"{manifest} is not a bench manifest ({problem}); move it away to report "
+                                 "without it")
+            out.append({"folder": str(folder), **data})
     return out
+
+
+# The fields the report shows, with the shape each must have (a run.json may be edited by hand).
+_MANIFEST_FIELDS = {"sessions": list, "versions": dict, "planners": list, "seeds": list, "planner_options": dict}
+
+
+def _not_a_manifest(data: object) -> str | None:
+    """What is wrong with a parsed run.json, or None when the report can show it."""
+    if not isinstance(data, dict):
+        return f"it holds a JSON {type(data).__name__}, not an object"
+    for name, kind in _MANIFEST_FIELDS.items():
+        if data.get(name) is not None and not isinstance(data[name], kind):
+            return f"its {name} is not a {'list' if kind is list else 'mapping'}"
+    for session in data.get("sessions") or []:
+        if not isinstance(session, dict):
+            return "a session is not a mapping"
+        command = session.get("command")
+        if command is not None and not (isinstance(command, list) and all(isinstance(w, str) for w in command)):
+            return "a session's command is not a list of words"
+    return None
+
+
+def _flag_strangers(run_dirs: list[Path]) -> None:
+    """Warn (one line per folder) about rows that look copied in from another bench."""
+    import json
+
+    from qplan.bench.report.provenance import strangers
+    from qplan.bench.results import iter_results
+
+    for run_dir in run_dirs:
+        folder = run_dir if run_dir.is_dir() else run_dir.parent
+        results = folder / "results.jsonl" if run_dir.is_dir() else run_dir
+        try:
+            manifest = json.loads((folder / "run.json").read_text(errors="replace"))
+        except (OSError, ValueError):
+            manifest = None
+        found = strangers(folder, list(iter_results(results)), manifest if isinstance(manifest, dict) else None)
+        if found:
+            row, why = found[0]
+            more = f" and {len(found) - 1} more" if len(found) > 1 else ""
+            typer.echo(f"qplan: warning: {results}: {len(found)} row{'s' if len(found) > 1 else ''} not from this "
+                       f"bench ({row.problem}: {why}{more}); counted anyway, remove {'them' if len(found) > 1 else 'it'}"
+                       " if pasted in", err=True)
 
 
 @clean_exit
@@ -48,10 +96,20 @@ def report(
     from qplan.bench.report.tables import csv_text, json_text, markdown, rich_table
     from qplan.bench.results import load_results
 
+    from qplan.core.files import check_file, check_folder
+
     opt.choice(fmt, FORMATS, "format")
     if reference is not None:
         opt.choice(reference, ("paper",), "reference")
+    # Outputs are checked before anything is read or drawn.
+    if html_file is not None:
+        check_file(html_file, "--html")
+    for folder, name in ((plots, "--plots"), (graphs, "--graphs")):
+        if folder is not None:
+            check_folder(folder, name)
     results = load_results(run_dirs)
+    details = run_details(run_dirs) if html_file is not None else []
+    _flag_strangers(run_dirs)
     if not results:
         raise UsageError("no run results in " + ", ".join(map(str, run_dirs)))
     rows = table(results)
@@ -93,6 +151,7 @@ def report(
         if plots is not None:
             typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
         if html_file is not None:
-            html_file.parent.mkdir(parents=True, exist_ok=True)
-            html_file.write_text(html_page(rows, images, with_reference, extra=section, details=run_details(run_dirs)))
+            from qplan.core.files import write_atomic
+
+            write_atomic(html_file, html_page(rows, images, with_reference, extra=section, details=details))
             typer.echo(f"wrote {html_file}", err=True)

@@ -108,5 +108,11 @@ def problem_files(paths: list[str | Path]) -> list[Path]:
 def _is_domain_file(path: Path) -> bool:
     if path.name == "domain.pddl":
         return True
-    head = path.read_text(errors="replace")[:400].lower()
+    if path.is_symlink() and not path.exists():
+        raise InputFileError(f"{path} is a symbolic link that leads to no file (dangling, or a loop)")
+    try:
+        with path.open(encoding="utf-8", errors="replace") as handle:
+            head = handle.read(400).lower()
+    except OSError as exc:
+        raise InputFileError(f"cannot read {path}: {exc.strerror}") from None
     return "(domain" in head and "(problem" not in head

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from qplan.core.errors import MissingDependencyError, UsageError
+from qplan.core.files import write_atomic
 from qplan.core.records import NoteEvent, QueryEvent, StepEvent, Trace
 
 FORMATS = (".svg", ".png", ".dot")
@@ -418,15 +419,14 @@ def write_graph(graph: ExploredGraph, path: str | Path) -> Written:
     path = Path(path)
     fmt = check_format(path)
     dot = to_dot(graph)
-    path.parent.mkdir(parents=True, exist_ok=True)
     if fmt == "dot":
-        path.write_text(dot.source)
+        write_atomic(path, dot.source)
         return Written(path)
     if not dot_available():
         source = path.with_suffix(".dot")
-        source.write_text(dot.source)
+        write_atomic(source, dot.source)
         return Written(source, dot_missing=True)
-    path.write_bytes(dot.pipe(format=fmt))
+    write_atomic(path, dot.pipe(format=fmt))
     return Written(path)
 
 

@@ -6,16 +6,18 @@ facts); ``index.html`` lists the problems; the main HTML report links both.
 
 from __future__ import annotations
 
+import hashlib
 import html
 import os
 import re
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from qplan.bench.report.graph import DEFAULT_LIMIT, dot_available, draw_trace
 from qplan.bench.tracefile import load_trace
 from qplan.core.errors import QplanError
+from qplan.core.files import write_atomic
 from qplan.core.records import RunResult
 
 STYLE = ("body{font-family:sans-serif;margin:2em;color:#222}.runs{display:flex;flex-wrap:wrap;gap:1em;"
@@ -48,6 +50,7 @@ class GraphPages:
     folder: Path
     runs: list[RunGraph]
     dot_missing: bool
+    names: dict[str, str] = field(default_factory=dict)  # problem label -> its page's file name
 
     def problems(self) -> dict[str, list[RunGraph]]:
         out: dict[str, list[RunGraph]] = {}
@@ -56,7 +59,7 @@ class GraphPages:
         return out
 
     def page(self, problem: str) -> Path:
-        return self.folder / f"{slug(problem)}.html"
+        return self.folder / f"{self.names.get(problem) or slug(problem)}.html"
 
     @property
     def index(self) -> Path:
@@ -72,12 +75,40 @@ def slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.-]+", "_", text.removesuffix(".pddl").removesuffix(".json")).strip("_") or "run"
 
 
+def page_names(labels: Iterable[str]) -> dict[str, str]:
+    """A file name per problem label, unique: labels whose slugs collide (``a b.pddl``,
+    ``a_b.pddl`` and ``a&b.pddl`` are all ``a_b``) each get a digest of the label added."""
+    by_slug: dict[str, list[str]] = {}
+    for label in sorted(set(labels)):
+        by_slug.setdefault(slug(label), []).append(label)
+    names = {}
+    for name, group in by_slug.items():
+        for label in group:
+            digest = hashlib.sha256(label.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+            names[label] = name if len(group) == 1 else f"{name}-{digest}"
+    return names
+
+
 def trace_of(run_dir: Path, result: RunResult) -> Path | None:
-    """Where qplan bench wrote the trace of ``result`` in ``run_dir`` (each row names its file)."""
-    if not result.trace_file:
+    """Where qplan bench wrote the trace of ``result`` in ``run_dir`` (each row names its file).
+
+    A run folder may come from anyone: a row naming a file outside the folder (``../x``, an
+    absolute path, a link leading out) gets no trace, so no other file is ever read.
+    """
+    if not result.trace_file or not inside(run_dir, result.trace_file):
         return None
     path = run_dir / result.trace_file
     return path if path.is_file() else None
+
+
+def inside(run_dir: Path, relative: str) -> bool:
+    """Whether ``relative`` names a file inside ``run_dir``, links followed."""
+    if "\0" in relative or Path(relative).is_absolute():
+        return False
+    try:
+        return (run_dir / relative).resolve().is_relative_to(run_dir.resolve())
+    except (OSError, ValueError):
+        return False
 
 
 def draw_runs(run_dirs: Iterable[str | Path], folder: str | Path, max_states: int = DEFAULT_LIMIT) -> GraphPages:
@@ -86,27 +117,29 @@ def draw_runs(run_dirs: Iterable[str | Path], folder: str | Path, max_states: in
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    runs: list[RunGraph] = []
-    used: set[Path] = set()
+    found: list[tuple[Path, RunResult]] = []
     for run_dir in map(Path, run_dirs):
         results = run_dir / "results.jsonl" if run_dir.is_dir() else run_dir
-        base = results.parent
-        for result in iter_results(results):
-            runs.append(_draw(base, result, folder, max_states, used))
-    pages = GraphPages(folder, runs, dot_missing=not dot_available())
+        found.extend((results.parent, result) for result in iter_results(results))
+    names = page_names(problem_label(result) for _, result in found)
+    used: set[Path] = set()
+    runs = [_draw(base, result, folder / names[problem_label(result)], max_states, used) for base, result in found]
+    pages = GraphPages(folder, runs, dot_missing=not dot_available(), names=names)
     for problem, group in pages.problems().items():
-        pages.page(problem).write_text(problem_page(problem, group, folder))
-    pages.index.write_text(index_page(pages))
+        write_atomic(pages.page(problem), problem_page(problem, group, folder))
+    write_atomic(pages.index, index_page(pages))
     return pages
 
 
-def _draw(base: Path, result: RunResult, folder: Path, max_states: int, used: set[Path]) -> RunGraph:
+def _draw(base: Path, result: RunResult, problem_folder: Path, max_states: int, used: set[Path]) -> RunGraph:
     trace_path = trace_of(base, result)
+    if trace_path is None and result.trace_file and not inside(base, result.trace_file):
+        return RunGraph(result, None, "its trace_file points outside the run folder; not read")
     if trace_path is None:
         return RunGraph(result, None, "no trace in the run folder (the run ended before writing one)")
     model = result.model.rsplit("/", 1)[-1].removesuffix(".jsonl") if result.model else ""
     name = slug(result.planner + (f"-{model}" if model else "") + f"-s{result.seed}")
-    target = folder / slug(problem_label(result)) / f"{name}.svg"
+    target = problem_folder / f"{name}.svg"
     copy = 1
     while target in used:  # the same run in two run folders: keep both pictures
         copy += 1

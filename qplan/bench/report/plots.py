@@ -13,6 +13,7 @@ from pathlib import Path
 from qplan.bench.report.metrics import grouped, success_by_optimal_length, success_curve, wilson
 from qplan.bench.report.reference import canonical_domain, paper_planner, paper_value
 from qplan.bench.report.style import line_style, look
+from qplan.core.files import atomic_target
 from qplan.core.records import RunResult
 
 MIN_RUNS_FOR_BAND = 5
@@ -56,8 +57,11 @@ def _label(planner: str, model: str, n: int) -> str:
 def _save(fig, out: Path, name: str) -> list[Path]:
     paths = [out / f"{name}.png", out / f"{name}.svg"]
     for path in paths:
-        # Fixed metadata keeps the files identical from one run to the next.
-        fig.savefig(path, dpi=110, bbox_inches="tight", metadata={"Date": None} if path.suffix == ".svg" else None)
+        # Fixed metadata keeps the files identical from one run to the next; a temporary file
+        # renamed into place keeps a full disk from leaving a 0-byte figure.
+        with atomic_target(path) as tmp:
+            fig.savefig(tmp, format=path.suffix[1:], dpi=110, bbox_inches="tight",
+                        metadata={"Date": None} if path.suffix == ".svg" else None)
     return paths
 
 
