@@ -98,3 +98,24 @@ def slow_problem(folder: Path, name: str = "zslow.pddl", blocks: int = 14) -> Pa
     if not (folder / "domain.pddl").exists():
         (folder / "domain.pddl").write_text((DOMAINS / "blocksworld" / "domain.pddl").read_text())
     return path
+
+
+def private_tmpfs_available() -> bool:
+    """Whether a tiny tmpfs can be mounted in a private mount namespace (root and unshare): the
+    mount is seen by that one process tree only and vanishes with it, so the machine is untouched."""
+    import shutil
+
+    if not shutil.which("unshare"):
+        return False
+    probe = subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c",
+                            "mount -t tmpfs -o size=256k tmpfs /mnt"], capture_output=True)
+    return probe.returncode == 0
+
+
+def on_a_full_disk(disk: Path, commands: str, env: dict[str, str], fill_kb: int = 300) -> subprocess.CompletedProcess:
+    """Run shell ``commands`` with a 256 kB tmpfs mounted at ``disk`` (filled by ``fill_kb`` kB
+    after ``$SETUP`` ran), in a private mount namespace."""
+    script = (f"mount -t tmpfs -o size=256k tmpfs '{disk}' && eval \"$SETUP\" && "
+              f"head -c {fill_kb * 1000} /dev/zero > '{disk}/filler' 2>/dev/null; {commands}")
+    return subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c", script],
+                          capture_output=True, text=True, env=env, timeout=300)

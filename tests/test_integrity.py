@@ -15,6 +15,7 @@ import shutil
 import signal
 import sqlite3
 import subprocess
+import sys
 
 import pytest
 from typer.testing import CliRunner
@@ -24,7 +25,7 @@ from qplan.bench.results import ResultsFile, iter_results
 from qplan.bench.rundir import RunDirLock
 from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
-from tests.conftest import DOMAINS
+from tests.conftest import DOMAINS, ROOT
 from tests.fault_server import FaultServer
 from tests.integrity_helpers import (
     SECRET,
@@ -32,6 +33,8 @@ from tests.integrity_helpers import (
     assert_one_error_line,
     files_holding,
     new_tag,
+    on_a_full_disk,
+    private_tmpfs_available,
     slow_problem,
     spawn,
     tagged,
@@ -356,6 +359,29 @@ def test_a_damaged_cache_is_named_with_how_to_reset_it(qplan_home):
         assert_one_error_line(result.stderr, str(qplan_home / "llm.sqlite3"), "move it away")
     with pytest.raises(sqlite3.DatabaseError):  # the file really is unreadable
         sqlite3.connect(qplan_home / "llm.sqlite3").execute("SELECT 1 FROM cache").fetchall()
+
+
+@pytest.mark.skipif(not private_tmpfs_available(), reason="needs root and unshare to mount a private 64 kB "
+                    "tmpfs; test_a_full_disk_is_never_called_damage covers the message with a simulated error")
+def test_a_full_disk_under_qplan_home_does_not_call_the_cache_damaged(tmp_path):
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    with FaultServer("ok") as server:
+        ask = f"'{sys.executable}' -m qplan llm ask openai/m --api-base {server.url}"
+        env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "OPENAI_API_KEY": SECRET,
+               "QPLAN_HOME": str(disk / "home"), "SETUP": f"{ask} hi >/dev/null"}
+        done = on_a_full_disk(disk, f"{ask} 'another prompt'; echo rc=$?; ls -l '{disk}/home/llm.sqlite3'", env)
+    assert "rc=2" in done.stdout, done.stdout + done.stderr
+    assert_one_error_line(done.stderr, "disk is full", "not damaged")
+    assert "delete" not in done.stderr and "llm.sqlite3" in done.stdout  # the cache is still there
+
+
+def test_a_full_disk_is_never_called_damage(tmp_path):
+    from qplan.llm.store import damaged
+
+    for reason in ("database or disk is full", "disk I/O error"):
+        message = str(damaged(tmp_path / "llm.sqlite3", sqlite3.OperationalError(reason)))
+        assert "delete" not in message and "damaged or not" not in message, message
 
 
 def test_a_damaged_cache_stops_a_bench_before_any_run(tmp_path, qplan_home):

@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
 from tests.conftest import ROOT
+from tests.integrity_helpers import private_tmpfs_available
 
 runner = CliRunner()
 
@@ -152,17 +153,7 @@ def test_a_pddl_link_to_itself_or_to_nothing_is_one_line(tmp_path):
         assert not (tmp_path / name / "run").exists()
 
 
-def _private_tmpfs() -> bool:
-    """Whether a 1 MB tmpfs can be mounted in a private mount namespace (root with unshare): the
-    mount is seen by that one process only and vanishes with it, so the machine is untouched."""
-    if not shutil.which("unshare"):
-        return False
-    probe = subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c",
-                            "mount -t tmpfs -o size=64k tmpfs /mnt"], capture_output=True)
-    return probe.returncode == 0
-
-
-@pytest.mark.skipif(not _private_tmpfs(), reason="needs root and unshare to mount a private 1 MB tmpfs; "
+@pytest.mark.skipif(not private_tmpfs_available(), reason="needs root and unshare to mount a private 1 MB tmpfs; "
                     "test_a_failed_write_leaves_no_file_behind covers the same code with a simulated ENOSPC")
 def test_report_on_a_full_disk_is_one_line_and_leaves_no_empty_file(bench, tmp_path):
     disk = tmp_path / "disk"

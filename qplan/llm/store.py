@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import json
+import shutil
 import sqlite3
 import threading
 import time
@@ -85,8 +86,23 @@ def damaged(path: Path, exc: Exception) -> InputFileError:
     reason = " ".join(str(exc).split())[:120]
     if isinstance(exc, sqlite3.OperationalError) and "readonly" in reason:
         return InputFileError(f"the LLM cache {path} is read-only ({reason}); set QPLAN_HOME to a writable folder")
+    # A full disk or a failing one makes SQLite say "disk I/O error" about a healthy file:
+    # advice to delete it would destroy the cached replies for nothing.
+    if "full" in reason or "disk i/o error" in reason.lower() or _disk_full(path):
+        if _disk_full(path) or "full" in reason:
+            return InputFileError(f"cannot write the LLM cache {path}: its disk is full ({reason}); free some "
+                                  "space or set QPLAN_HOME to another disk (the cache itself is not damaged)")
+        return InputFileError(f"cannot write the LLM cache {path}: {reason}; check the disk that holds it "
+                              "(keep the file: an I/O error does not mean it is damaged)")
     return InputFileError(f"the LLM cache {path} is damaged or not a qplan cache ({reason}); move it away "
                           f"(or delete it, losing the cached replies) and qplan starts a fresh one")
+
+
+def _disk_full(path: Path) -> bool:
+    try:
+        return shutil.disk_usage(path.parent).free < 1 << 20
+    except OSError:
+        return False
 
 
 def _guarded(method):
