@@ -149,3 +149,35 @@ def test_help_does_not_import_heavy_dependencies():
 def test_each_command_has_help(command):
     result = run(command, "--help")
     assert result.exit_code == 0 and "Usage" in result.stdout
+
+
+@pytest.mark.parametrize("args", [["solve", "P", "--budget", "-1"], ["bench", "P", "-p", "bfs", "--jobs", "0"],
+                                  ["solve", "P", "--no-such-option"], ["llm", "log", "--limit", "0"]])
+def test_a_wrong_option_value_is_one_line_not_the_usage_text(args):
+    problem = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
+    result = runner.invoke(app, [problem if a == "P" else a for a in args])
+    assert result.exit_code == 2
+    line = one_error_line(result)
+    assert "Usage:" not in result.stderr and f"see 'qplan {args[0]}" in line
+
+
+def test_a_domain_file_given_as_the_problem_says_so():
+    result = runner.invoke(app, ["solve", str(DOMAINS / "blocksworld" / "domain.pddl")])
+    assert result.exit_code == 2
+    assert "is a domain file, not a problem" in one_error_line(result)
+
+
+def test_a_missing_api_key_fails_before_litellm_loads_and_prints_no_result_line(tmp_path):
+    import os
+
+    problem = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    env["QPLAN_HOME"] = str(tmp_path)
+    code = ("import sys\nfrom qplan.cli.main import main\ntry:\n    main()\nfinally:\n"
+            "    print('litellm imported:', 'litellm' in sys.modules, file=sys.stderr)\n")
+    done = subprocess.run([sys.executable, "-c", code, "solve", problem, "-p", "boomerang", "--model", "openai/gpt-4o"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert done.stdout == ""
+    assert "no API key" in done.stderr and "OPENAI_API_KEY" in done.stderr
+    assert "litellm imported: False" in done.stderr

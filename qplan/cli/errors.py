@@ -46,3 +46,34 @@ def clean_exit(fn: F) -> F:
             raise fail(f"internal error: {type(exc).__name__}: {exc} (set QPLAN_DEBUG=1 for the traceback)", 1) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+class OneLineErrors(typer.core.TyperGroup):
+    """The qplan command group: a wrong option, value or argument is one line on stderr and exit
+    code 2 (click would print the usage, a hint and the error on four)."""
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):
+        from typer import _click
+
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            code = super().main(*args, standalone_mode=False, **kwargs)
+        except _click.exceptions.NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except _click.exceptions.UsageError as exc:
+            names, ctx = [], exc.ctx
+            while ctx is not None and ctx.parent is not None:  # the subcommands, not how qplan was started
+                names.append(ctx.info_name)
+                ctx = ctx.parent
+            where = " ".join(["qplan", *reversed(names)])
+            fail(f"{exc.format_message()} (see '{where} --help')")
+            sys.exit(2)
+        except _click.exceptions.ClickException as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except _click.exceptions.Abort:
+            print("Aborted!", file=sys.stderr)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)

@@ -6,6 +6,7 @@ import typer
 
 from qplan.cli import llm
 from qplan.cli.bench import bench
+from qplan.cli.errors import OneLineErrors
 from qplan.cli.generate import generate
 from qplan.cli.planners import planners
 from qplan.cli.replay import replay
@@ -20,6 +21,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_show_locals=False,
     rich_markup_mode=None,
+    cls=OneLineErrors,
 )
 
 

@@ -83,6 +83,8 @@ def solve(
             trace.write_text(redact(run_trace.model_dump_json(indent=1)) + "\n")
         except OSError as exc:  # the result is still printed below
             trace_error = f"could not write the trace to {trace}: {exc.strerror}"
+    if result.failure_mode == "auth" and not json_out:  # nothing was run: no result line, only why
+        raise fail(f"not solved: {result.error}", 2)
     if json_out:
         sys.stdout.write(result.model_dump_json() + "\n")
     elif console.is_terminal:

@@ -60,6 +60,9 @@ def load_problem(problem: str | Path, domain: str | Path | None = None, world: s
         raise InputFileError(f"{problem_path} is a folder; name one problem file (qplan bench takes folders)")
     if not problem_path.is_file():
         raise InputFileError(f"problem file not found: {problem_path}")
+    if _is_domain_file(problem_path) and (problem_path.name == "domain.pddl" or not domain):
+        raise InputFileError(f"{problem_path} is a domain file, not a problem; name a problem file "
+                             "(its domain is found beside it, or given with --domain)")
     domain_path = Path(domain) if domain else find_domain(problem_path)
     world_model = open_pddl_world(domain_path, problem_path, world, limits)
     return LoadedProblem(

@@ -95,6 +95,26 @@ def resolve_api_key(explicit: str | None, api_base: str | None) -> str | None:
     return None
 
 
+# Providers whose key litellm reads from one of these variables; a call to one of them with
+# none set (and no --api-key, QPLAN_API_KEY or --api-base) cannot succeed.
+PROVIDER_KEYS = {
+    "openai": ("OPENAI_API_KEY",), "anthropic": ("ANTHROPIC_API_KEY",), "gemini": ("GEMINI_API_KEY", "GOOGLE_API_KEY"),
+    "groq": ("GROQ_API_KEY",), "mistral": ("MISTRAL_API_KEY",), "deepseek": ("DEEPSEEK_API_KEY",),
+    "xai": ("XAI_API_KEY",), "openrouter": ("OPENROUTER_API_KEY",), "cohere": ("COHERE_API_KEY", "CO_API_KEY"),
+    "together_ai": ("TOGETHERAI_API_KEY", "TOGETHER_API_KEY"),
+}
+
+
+def missing_key(model: str, explicit: str | None, api_base: str | None) -> str | None:
+    """Why a call to ``model`` cannot be authenticated, or None when it may be."""
+    provider = model.split("/", 1)[0] if "/" in model else ""
+    names = PROVIDER_KEYS.get(provider)
+    if not names or explicit or api_base or os.environ.get(API_KEY_ENV) or any(os.environ.get(n) for n in names):
+        return None
+    return (f"model {model}: no API key: pass --api-key, set {API_KEY_ENV} or {' or '.join(names)}"
+            " (replies already in the cache need none)")
+
+
 def cache_key(model: str, messages: list[dict], params: dict, sample_index: int) -> str:
     """SHA-256 over everything that changes a reply (never Python's per-process ``hash``)."""
     payload = json.dumps({"model": model, "messages": messages, "params": params, "sample": sample_index},
@@ -141,6 +161,7 @@ class LLMClient:
         self._lock = threading.Lock()
         self._windows: dict[str, int | None] = {}
         remember_url(self.settings.api_base)
+        self._key_checked: set[str] = set()
 
     def context_window(self, model: str) -> int | None:
         if self.settings.context_tokens:
@@ -155,12 +176,24 @@ class LLMClient:
         """``messages`` as they fit the model's context window with room for the reply: the
         oldest turns after the task left out if needed (see qplan.llm.context). Raises
         ContextExhaustedError when even the trimmed request is too long."""
+        self._check_key(model)
         window = self.context_window(model)
         if not window:
             return messages
         from qplan.llm.context import DEFAULT_REPLY_TOKENS, fit, token_counter
 
         return fit(messages, window, max_tokens or DEFAULT_REPLY_TOKENS, token_counter(model), model)
+
+    def _check_key(self, model: str) -> None:
+        """Fail at once, before litellm is imported (seconds), when ``model`` needs a key none
+        was given and no reply of it is cached (so no request can be answered without one)."""
+        if self.settings.cache == "only" or model in self._key_checked:
+            return
+        missing = missing_key(model, self.settings.api_key, self.settings.api_base)
+        holds = getattr(self.store, "holds_model", None)  # stores elsewhere (a Ray actor) may not say
+        if missing and holds is not None and not (self.settings.cache == "on" and holds(model)):
+            raise LLMAuthError(missing)
+        self._key_checked.add(model)
 
     def complete(self, messages: list[dict[str, str]], model: str, *, temperature: float = 0.7,
                  seed: int | None = None, max_tokens: int | None = None, stop: list[str] | None = None,
@@ -202,6 +235,10 @@ class LLMClient:
 
     def _call(self, model: str, messages: list[dict], params: dict, key: str, sample: int,
               metadata: dict) -> Completion:
+        missing = missing_key(model, self.settings.api_key, self.settings.api_base)
+        if missing:  # known before importing litellm (seconds) and sending anything
+            self._log_failure(model, messages, params, key, missing, 0)
+            raise LLMAuthError(missing)
         litellm = import_litellm()
         check_model_string(litellm, model)
         kwargs: dict[str, object] = {"model": model, "messages": messages, "temperature": params["temperature"],

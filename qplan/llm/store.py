@@ -167,6 +167,11 @@ class Store:
 
     # -- cache ----------------------------------------------------------------
     @_guarded
+    @_guarded
+    def holds_model(self, model: str) -> bool:
+        """Whether any cached reply is from ``model`` (a run without its key may still be replayed)."""
+        return self._conn().execute("SELECT 1 FROM cache WHERE model = ? LIMIT 1", (model,)).fetchone() is not None
+
     def get(self, key: str) -> CachedReply | None:
         row = self._conn().execute(
             "SELECT text, prompt_tokens, completion_tokens, cost_usd FROM cache WHERE key = ?", (key,)
