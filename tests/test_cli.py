@@ -179,5 +179,5 @@ def test_a_missing_api_key_fails_before_litellm_loads_and_prints_no_result_line(
                           capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 2, done.stderr
     assert done.stdout == ""
-    assert "no API key" in done.stderr and "OPENAI_API_KEY" in done.stderr
+    assert "missing credentials" in done.stderr and "OPENAI_API_KEY" in done.stderr
     assert "litellm imported: False" in done.stderr

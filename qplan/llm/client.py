@@ -111,7 +111,7 @@ def missing_key(model: str, explicit: str | None, api_base: str | None) -> str |
     names = PROVIDER_KEYS.get(provider)
     if not names or explicit or api_base or os.environ.get(API_KEY_ENV) or any(os.environ.get(n) for n in names):
         return None
-    return (f"model {model}: no API key: pass --api-key, set {API_KEY_ENV} or {' or '.join(names)}"
+    return (f"model {model}: missing credentials: pass --api-key, set {API_KEY_ENV} or {' or '.join(names)}"
             " (replies already in the cache need none)")
 
 
