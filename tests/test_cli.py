@@ -181,3 +181,17 @@ def test_a_missing_api_key_fails_before_litellm_loads_and_prints_no_result_line(
     assert done.stdout == ""
     assert "missing credentials" in done.stderr and "OPENAI_API_KEY" in done.stderr
     assert "litellm imported: False" in done.stderr
+
+
+def test_planners_at_80_columns_shows_every_option_whole(monkeypatch):
+    import json as _json
+
+    monkeypatch.setenv("COLUMNS", "80")
+    listed = _json.loads(runner.invoke(app, ["planners", "--json"]).stdout)
+    out = runner.invoke(app, ["planners"], env={"COLUMNS": "80"})
+    assert out.exit_code == 0, out.stderr
+    assert "…" not in out.stdout
+    cells = {line.split("│")[3].strip() for line in out.stdout.splitlines() if line.count("│") >= 4}
+    for row in listed:
+        for key, info in row["options"].items():
+            assert f"{key}={info['default']}" in cells, (row["name"], key)

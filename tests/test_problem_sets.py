@@ -89,3 +89,17 @@ def test_other_seed_gives_other_problems(tmp_path):
     a = (tmp_path / "a" / "p001.pddl").read_text()
     assert a == (tmp_path / "b" / "p001.pddl").read_text()
     assert a != (tmp_path / "c" / "p001.pddl").read_text()
+
+
+def test_a_folder_holding_a_set_is_described_by_what_it_holds(tmp_path):
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    out = tmp_path / "set"
+    first = CliRunner().invoke(app, ["generate", "blocksworld", "--count", "2", "--out", str(out), "--min-length", "0",
+                                     "--max-length", "8"])
+    assert first.exit_code == 0, first.stderr
+    again = CliRunner().invoke(app, ["generate", "blocksworld", "--count", "2", "--out", str(out)])
+    assert again.exit_code == 2
+    assert "already holds 2 problems, a domain file and meta.json" in again.stderr, again.stderr

@@ -57,9 +57,15 @@ def planners(
                 console.print(f"  -o {key}={info['default']}{mark}  ({info['type']}) {info['help']}",
                               highlight=False, markup=False)
         return
+    # Options wrap at their commas rather than being cut ("carry_feedback=Fals…"): a reader
+    # copies them into -o.
     table = Table("planner", "model", "options (defaults)", "description")
+    longest = max((len(f"{k}={v['default']}") for row in rows for k, v in row["options"].items()), default=1)
+    table.columns[2].min_width = min(longest, 28)
+    table.columns[2].overflow = "fold"
+    table.columns[0].overflow = "fold"
     for row in rows:
         note = "" if "cooking" in row["problem_kinds"] else " (PDDL problems only)"
-        own = ", ".join(f"{k}={v['default']}" for k, v in row["options"].items())
+        own = "\n".join(f"{k}={v['default']}" for k, v in row["options"].items())
         table.add_row(row["name"], "yes" if row["needs_model"] else "no", own or "-", row["description"] + note)
     console.print(table)

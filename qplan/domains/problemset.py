@@ -42,10 +42,21 @@ def clear_problem_folder(out: str | Path, force: bool) -> None:
     if not old:
         return
     if not force:
-        raise UsageError(f"{folder} already holds {len(old)} problem files; choose an empty folder or pass "
+        raise UsageError(f"{folder} already holds {_what(old)}; choose an empty folder or pass "
                          "--force to replace them")
     for path in old:
         path.unlink()
+
+
+def _what(files: list[Path]) -> str:
+    """The older set's files in words: "5 problems, a domain file and meta.json"."""
+    problems = sum(1 for p in files if p.name not in ("domain.pddl", "meta.json"))
+    parts = [f"{problems} problem{'s' if problems != 1 else ''}"] if problems else []
+    if any(p.name == "domain.pddl" for p in files):
+        parts.append("a domain file")
+    if any(p.name == "meta.json" for p in files):
+        parts.append("meta.json")
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
 
 
 def generator(domain: str):
