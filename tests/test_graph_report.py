@@ -151,3 +151,42 @@ def test_report_graphs_without_dot_write_layout_sources_and_say_so_once(report):
     assert len(list((tmp_path / "g2").glob("*/*.dot"))) == 6 and not list((tmp_path / "g2").glob("*/*.svg"))
     page = next(p for p in (tmp_path / "g2").glob("*.html") if p.name != "index.html").read_text()
     assert "only the layout source was written" in page and ".dot" in page
+
+
+WIDTH_CHECK = """<script>
+window.addEventListener('load', () => {
+  const out = document.createElement('pre');
+  out.id = 'width-check';
+  out.textContent = String(document.documentElement.scrollWidth);
+  document.body.appendChild(out);
+});
+</script>"""
+
+
+def test_the_explored_graphs_table_fits_a_1280_pixel_window(tmp_path):
+    from qplan.bench.report.graph_pages import GraphPages, RunGraph, report_section
+    from qplan.core.records import RunResult
+
+    browser = chromium()
+    folder = tmp_path / "graphs"
+    folder.mkdir()
+    runs = []
+    for index in range(8):  # eight planners on one problem
+        image = folder / f"run{index}.svg"
+        image.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="900" height="300">'
+                         '<rect width="900" height="300" fill="#8ac"/></svg>')
+        result = RunResult(problem="problems/a-rather-long-problem-file-name-p001.pddl", domain="blocksworld",
+                           planner=f"planner-number-{index}", success=False, status="budget_exhausted", wmq=20,
+                           budget=20)
+        runs.append(RunGraph(result, image))
+    page = tmp_path / "report.html"
+    section = report_section(GraphPages(folder, runs, dot_missing=False), page)
+    page.write_text(f"<!DOCTYPE html><html><head><meta charset='utf-8'></head><body>{section}{WIDTH_CHECK}"
+                    "</body></html>")
+    out = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--allow-file-access-from-files",
+                          "--window-size=1280,900", f"--user-data-dir={tmp_path / 'profile'}",
+                          "--virtual-time-budget=5000", "--dump-dom", page.as_uri()],
+                         capture_output=True, text=True, timeout=120)
+    found = re.search(r'<pre id="width-check">(\d+)</pre>', out.stdout)
+    assert found, out.stderr[-500:]
+    assert int(found.group(1)) <= 1280

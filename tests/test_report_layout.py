@@ -248,3 +248,24 @@ def test_all_solved_and_none_solved_groups_plot(tmp_path):
     rows += many("boomerang", "blocksworld", 0, 7, model="m", calls=1)
     paths = plots.write_plots(rows, tmp_path, reference=True)
     assert any(p.name == "blocksworld-success-by-length.png" for p in paths)
+
+
+def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(tmp_path):
+    paths = [f"domains/blocksworld/problems/p{i:03d}.pddl" for i in range(1, 88)]
+    manifest = {**MANIFEST, "sessions": [{"command": ["qplan", "bench", *paths, "--planner", "bfs"],
+                                          "started": "2026-12-15T08:00:00", "ended": None}]}
+    folder = write_run(tmp_path, MIXED, manifest)
+    page = tmp_path / "report.html"
+    assert runner.invoke(app, ["report", str(folder), "--html", str(page)]).exit_code == 0
+    text = page.read_text()
+    assert "qplan bench [87 problems under domains/blocksworld/problems] --planner bfs" in text
+    shown, _, folded = text.partition("<details>")
+    assert shown.count("p042.pddl") == 0 and folded.count("p042.pddl") == 1
+
+
+def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
+    folder = write_run(tmp_path, MIXED, MANIFEST)
+    for extra, stars in (([], False), (["--reference", "paper"], True)):
+        page = tmp_path / f"report{len(extra)}.html"
+        assert runner.invoke(app, ["report", str(folder), "--html", str(page), *extra]).exit_code == 0
+        assert ("stars mark the paper" in page.read_text()) is stars

@@ -201,13 +201,16 @@ def report_section(pages: GraphPages, html_file: Path) -> str:
         cells = []
         for run in group:
             if run.image is not None and run.image.suffix == ".svg":
-                picture = (f'<a href="{rel(run.image)}"><img class="thumb graph" style="max-width:320px;max-height:200px" alt="{html.escape(run.label)}" '
+                picture = (f'<a href="{rel(run.image)}"><img class="thumb graph" style="max-width:100%;max-height:200px" alt="{html.escape(run.label)}" '
                            f'src="{rel(run.image)}"></a>')
             else:
                 picture = html.escape(run.note or "no picture")
-            cells.append(f"<td style=\"text-align:left\"><b>{html.escape(run.label)}</b><br>{html.escape(run.summary)}<br>{picture}</td>")
+            cells.append(f'<div style="text-align:left;flex:0 1 320px;min-width:0"><b>{html.escape(run.label)}</b><br>'
+                         f"{html.escape(run.summary)}<br>{picture}</div>")
         page = f'<a href="{rel(pages.page(problem))}">{html.escape(problem)}</a>'
-        rows.append(f"<tr><td>{page}</td>{''.join(cells)}</tr>")
+        # The runs of a problem wrap onto more lines instead of widening the table past the window.
+        rows.append(f'<tr><td style="overflow-wrap:anywhere;max-width:14em">{page}</td><td><div style="display:flex;'
+                    f'flex-wrap:wrap;gap:.8em">{"".join(cells)}</div></td></tr>')
     missing = ("<p>Graphviz 'dot' was not installed: only layout sources (.dot) were written.</p>"
                if pages.dot_missing else "")
     return (f'<section id="graphs"><h2>Explored graphs</h2><p>Each problem links to a page with its planners '

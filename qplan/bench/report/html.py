@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import os
 from pathlib import Path
 
 from qplan.bench.report.metrics import Row
@@ -30,6 +31,38 @@ def _e(value: object) -> str:
     return html.escape(str(value))
 
 
+MANY_PATHS = 6  # more problem files than this in a command are summed up, the list folded away
+
+
+def _command(words: list[str]) -> str:
+    """The command as typed, with a long run of problem files (a shell glob) said in a few
+    words ("87 problems under domains/blocksworld") and listed behind a fold."""
+    out, folded, run = [], [], []
+
+    def flush() -> None:
+        if len(run) > MANY_PATHS:
+            common = os.path.commonpath(run) if all(not w.startswith("-") for w in run) else ""
+            where = f" under {common}" if common and common not in run else ""
+            out.append(f"[{len(run)} problems{where}]")
+            folded.append(run[:])
+        else:
+            out.extend(run)
+        run.clear()
+
+    for word in words:
+        if word.endswith((".pddl", ".json")) and not word.startswith("-"):
+            run.append(word)
+        else:
+            flush()
+            out.append(word)
+    flush()
+    text = f"<code>{_e(' '.join(out))}</code>"
+    for paths in folded:
+        text += (f"<details><summary>the {len(paths)} problem files</summary><code>"
+                 + "<br>".join(_e(p) for p in paths) + "</code></details>")
+    return text
+
+
 def details_section(details: list[dict]) -> str:
     """One block per run folder: how it was run, when, with what."""
     if not details:
@@ -42,7 +75,7 @@ def details_section(details: list[dict]) -> str:
         versions = d.get("versions") or {}
         rows = [
             ("folder", f"<code>{_e(d.get('folder', ''))}</code>"),
-            ("command", f"<code>{_e(' '.join(command))}</code>" if command else "-"),
+            ("command", _command(command) if command else "-"),
             ("date", _e(f"started {d.get('created', '?')}" + (f", last session ended {ended[-1]}" if ended else ""))),
             ("planners", _e(", ".join(d.get("planners") or []))),
             ("model", _e(d.get("model") or "none (no LLM planner)")),
@@ -80,7 +113,7 @@ def column_key(rows: list[Row]) -> str:
     return f'<dl class="key">{items}</dl>'
 
 
-def figures(images: list[Path]) -> str:
+def figures(images: list[Path], reference: bool = False) -> str:
     from qplan.bench.report.plots import figure_caption
 
     out = []
@@ -88,7 +121,7 @@ def figures(images: list[Path]) -> str:
         if path.suffix != ".png":
             continue
         data = base64.b64encode(path.read_bytes()).decode()
-        caption = figure_caption(path.stem)
+        caption = figure_caption(path.stem, reference)
         out.append(f'<figure><img alt="{_e(caption)}" src="data:image/png;base64,{data}">'
                    f"<figcaption>{_e(caption)}</figcaption></figure>")
     return "".join(out)
@@ -105,4 +138,4 @@ def page(rows: list[Row], images: list[Path], reference: bool, title: str = "qpl
             "One row per domain, planner and model" + (" and budget" if len({r.budget for r in rows}) > 1 else "")
             + ("; the shaded rows below the bar are the paper's figures, not runs of yours." if reference else ".")
             + f"</p>{results_table(rows, reference)}<h3>Columns</h3>{column_key(rows)}"
-            f"<h2>Figures</h2>{figures(images) or '<p>No figures were drawn.</p>'}{extra}</body></html>\n")
+            f"<h2>Figures</h2>{figures(images, reference) or '<p>No figures were drawn.</p>'}{extra}</body></html>\n")

@@ -19,8 +19,7 @@ from qplan.core.records import RunResult
 MIN_RUNS_FOR_BAND = 5
 KINDS = {
     "success-vs-budget": "{domain}: share of runs that reached the goal within each WMQ budget B (a run solved "
-                         "with W queries counts for every B ≥ W), with Wilson 95 % bands; stars mark the paper's "
-                         "success at 20 WMQ for the planners run here",
+                         "with W queries counts for every B ≥ W), with Wilson 95 % bands",
     "wmq-histogram": "{domain}: how many runs made each number of world-model queries; failed runs are counted "
                      "in the 'failed' bar",
     "success-by-length": "{domain}: success rate by the problem's optimal plan length, with Wilson 95 % intervals "
@@ -30,11 +29,16 @@ KINDS = {
 }
 
 
-def figure_caption(stem: str) -> str:
-    """What the figure named ``stem`` shows (the HTML report's caption)."""
+STARS = "; stars mark the paper's success at 20 WMQ for the planners run here"
+
+
+def figure_caption(stem: str, reference: bool = False) -> str:
+    """What the figure named ``stem`` shows (the HTML report's caption); the paper's stars are
+    mentioned only when they were drawn (``--reference paper``)."""
     for kind, text in KINDS.items():
         if stem.endswith("-" + kind):
-            return text.format(domain=stem[: -len(kind) - 1])
+            return text.format(domain=stem[: -len(kind) - 1]) + (STARS if reference and kind == "success-vs-budget"
+                                                                 else "")
     return stem.replace("-", " ").replace("_", " ")
 
 
