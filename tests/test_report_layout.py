@@ -269,3 +269,18 @@ def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
         page = tmp_path / f"report{len(extra)}.html"
         assert runner.invoke(app, ["report", str(folder), "--html", str(page), *extra]).exit_code == 0
         assert ("stars mark the paper" in page.read_text()) is stars
+
+
+def test_paper_classical_rows_say_when_they_are_another_configuration(tmp_path):
+    rows = [*many("classical:gbfs-lmcut", "grippers", 3, 2), *many("classical:gbfs-ff", "logistics", 1, 4),
+            *many("classical:gbfs-cg", "logistics", 1, 4)]
+    folder = write_run(tmp_path, rows)
+    data = json.loads(runner.invoke(app, ["report", str(folder), "--format", "json", "--reference", "paper"]).stdout)
+    ref = {r["domain"]: r["model"] for r in data["reference"]}
+    assert ref["grippers"] == "FD gbfs+ff, not the configuration run here (classical:gbfs-lmcut)"
+    assert ref["logistics"] == "FD causal graph, not the configuration run here (classical:gbfs-ff)"
+    md = runner.invoke(app, ["report", str(folder), "--format", "markdown", "--reference", "paper"]).stdout
+    assert "stops Fast Downward at its first progress report past the budget" in md
+    page = tmp_path / "r.html"
+    assert runner.invoke(app, ["report", str(folder), "--reference", "paper", "--html", str(page)]).exit_code == 0
+    assert "ran every search to completion" in page.read_text()

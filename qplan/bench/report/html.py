@@ -127,6 +127,13 @@ def figures(images: list[Path], reference: bool = False) -> str:
     return "".join(out)
 
 
+def _classical_note(rows: list[Row], reference: bool) -> str:
+    from qplan.bench.report.reference import classical_search
+    from qplan.bench.report.tables import CLASSICAL_NOTE
+
+    return f"<p>{_e(CLASSICAL_NOTE)}</p>" if reference and any(classical_search(r.planner) for r in rows) else ""
+
+
 def page(rows: list[Row], images: list[Path], reference: bool, title: str = "qplan report",
          details: list[dict] | None = None, extra: str = "") -> str:
     """One page, no external references: run details, the table with its column key, the
@@ -137,5 +144,6 @@ def page(rows: list[Row], images: list[Path], reference: bool, title: str = "qpl
             "<h2>Results</h2><p>Success means the goal was reached within the WMQ budget. "
             "One row per domain, planner and model" + (" and budget" if len({r.budget for r in rows}) > 1 else "")
             + ("; the shaded rows below the bar are the paper's figures, not runs of yours." if reference else ".")
-            + f"</p>{results_table(rows, reference)}<h3>Columns</h3>{column_key(rows)}"
+            + f"</p>{results_table(rows, reference)}{_classical_note(rows, reference)}"
+            f"<h3>Columns</h3>{column_key(rows)}"
             f"<h2>Figures</h2>{figures(images, reference) or '<p>No figures were drawn.</p>'}{extra}</body></html>\n")

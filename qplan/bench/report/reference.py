@@ -57,6 +57,7 @@ class PaperValue:
     mean_wmq_capped: float | None = None  # failures counted at the 20-query budget
     source: str = ""
     setting: str = "gpt-4-turbo"  # the model, or the classical planner's configuration
+    search: tuple[str, str] | None = None  # a classical row's (search, heuristic), as qplan names them
 
 
 PAPER: dict[str, dict[str, PaperValue]] = {
@@ -66,17 +67,19 @@ PAPER: dict[str, dict[str, PaperValue]] = {
         "toi-dfs": PaperValue(0.37, mean_wmq_capped=16.91, source="main text, success figure"),
         "toi-bfs": PaperValue(0.29, mean_wmq_capped=17.95, source="main text, success figure"),
         "classical": PaperValue(0.63, mean_wmq=17.75, mean_wmq_capped=14.67, setting="FD gbfs+lmcut",
-                                source="capped: main text; uncapped: appendix table (best-first, LM-cut)"),
+                                search=("gbfs", "lmcut"), source="capped: main text; uncapped: appendix table (best-first, LM-cut)"),
     },
     "logistics": {
         "boomerang": PaperValue(0.82, mean_wmq=15.52, source="appendix table"),
         "toi-dfs": PaperValue(0.04, source="domain comparison"),
-        "classical": PaperValue(0.05, mean_wmq=81.98, setting="FD causal graph", source="appendix table"),
+        "classical": PaperValue(0.05, mean_wmq=81.98, setting="FD causal graph",
+                                search=("gbfs", "cg"), source="appendix table"),
     },
     "grippers": {
         "boomerang": PaperValue(0.89, mean_wmq=11.39, source="appendix table"),
         "toi-dfs": PaperValue(0.31, source="domain comparison"),
-        "classical": PaperValue(0.13, mean_wmq=112.25, setting="FD gbfs+ff", source="appendix table"),
+        "classical": PaperValue(0.13, mean_wmq=112.25, setting="FD gbfs+ff",
+                                search=("gbfs", "ff"), source="appendix table"),
     },
     "cooking": {
         "boomerang": PaperValue(0.57, source="domain comparison (Robotouille)"),
@@ -95,6 +98,16 @@ def paper_planner(planner: str) -> str:
     """The paper's row a qplan planner is compared with (every Fast Downward configuration
     with the paper's best classical planner for that domain)."""
     return "classical" if planner.startswith("classical") else planner
+
+
+def classical_search(planner: str) -> tuple[str, str] | None:
+    """(search, heuristic) of a ``classical`` or ``classical:SEARCH-HEURISTIC`` planner name."""
+    if planner == "classical":
+        return ("gbfs", "lmcut")  # the registry's preset for the bare name
+    if planner.startswith("classical:") and "-" in planner:
+        search, _, heuristic = planner.removeprefix("classical:").partition("-")
+        return (search, heuristic)
+    return None
 
 
 def paper_value(domain: str, planner: str) -> PaperValue | None:

@@ -8,7 +8,14 @@ import json
 from pathlib import Path
 
 from qplan.bench.report.metrics import Row
-from qplan.bench.report.reference import DOMAINS, PAPER_LLM, paper_counterpart, paper_planner, paper_value
+from qplan.bench.report.reference import (
+    DOMAINS,
+    PAPER_LLM,
+    classical_search,
+    paper_counterpart,
+    paper_planner,
+    paper_value,
+)
 
 # (field, title, what it means): the full table, in markdown, CSV, JSON and HTML.
 COLUMNS = [
@@ -57,6 +64,24 @@ def cell(row: Row, name: str) -> str:
     return str(value)
 
 
+def _setting(value, rows: list[Row], counterpart: str | None) -> str:
+    """The paper row's model or configuration; for Fast Downward, said plainly when it is not
+    the configuration run here (the paper's best classical planner differs per domain)."""
+    if value.search is None:
+        return value.setting
+    ran = sorted({r.planner for r in rows if paper_counterpart(r.domain) == counterpart
+                  and classical_search(r.planner) is not None})
+    other = [p for p in ran if classical_search(p) != value.search]
+    if not other:
+        return f"{value.setting}, as run here"
+    return f"{value.setting}, not the configuration run here ({', '.join(other)})"
+
+
+CLASSICAL_NOTE = ("Classical rows: qplan stops Fast Downward at its first progress report past the budget, so "
+                  "a failed run's WMQ is where it was stopped, not where the search would have ended; the "
+                  "paper's mean WMQ ran every search to completion. Compare success and capped WMQ.")
+
+
 def reference_entries(rows: list[Row]) -> list[dict[str, str]]:
     """The paper's figures for the domains and planners present in ``rows`` (by column name)."""
     out = []
@@ -72,7 +97,7 @@ def reference_entries(rows: list[Row]) -> list[dict[str, str]]:
         calls, tokens = PAPER_LLM.get(planner, (None, None)) if counterpart == "blocksworld" else (None, None)
         entry = {name: "-" for name, _, _ in COLUMNS}
         entry.update(
-            domain=r.domain, planner=f"{planner} (paper)", model=value.setting, budget="20",
+            domain=r.domain, planner=f"{planner} (paper)", model=_setting(value, rows, counterpart), budget="20",
             runs="600" if counterpart == "blocksworld" else "100", success=f"{value.success:.3f}",
             mean_wmq="-" if value.mean_wmq is None else f"{value.mean_wmq:.2f}",
             mean_wmq_capped="-" if value.mean_wmq_capped is None else f"{value.mean_wmq_capped:.2f}",
@@ -108,6 +133,8 @@ def _notes(rows: list[Row], reference: bool) -> str:
     if reference:
         notes.append("Paper rows: success within 20 WMQ; 'mean WMQ' uncapped, 'capped WMQ' with failures "
                      "counted at 20; '-' where the paper gives no such figure.")
+        if any(classical_search(r.planner) for r in rows):
+            notes.append(CLASSICAL_NOTE)
         missing = sorted({r.domain for r in rows if paper_counterpart(r.domain) is None})
         if missing:
             notes.append(f"No paper counterpart for: {', '.join(missing)}.")
