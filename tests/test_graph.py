@@ -223,3 +223,26 @@ def test_a_cooking_run_is_drawn(tmp_path):
     svg = Drawn(draw_trace(trace, tmp_path / "cook.svg", max_states=10).path)
     assert len(svg.having("node", "state")) == 10 and "not solved, WMQ 60" in svg.caption()
     assert not svg.having("node", "plan")
+
+
+def test_a_classical_run_stopped_past_the_budget_has_one_status_and_wmq_in_header_and_caption(tmp_path):
+    import json
+
+    from qplan.bench.report.graph_pages import draw_runs
+
+    problem = load_problem(DOMAINS / "logistics" / "problems" / "p001.pddl")
+    result, trace = run_planner(problem, "classical", RunOptions(budget=2))
+    assert result.status == "budget_exhausted" and result.wmq > 2 and not trace.queries()
+    run = tmp_path / "run"
+    (run / "traces").mkdir(parents=True)
+    (run / "traces" / "t.json").write_text(trace.model_dump_json())
+    result.trace_file = "traces/t.json"
+    (run / "results.jsonl").write_text(result.model_dump_json() + "\n")
+    pages = draw_runs([run], tmp_path / "g")
+    graph = pages.runs[0]
+    assert graph.summary.startswith(f"budget_exhausted, WMQ {result.wmq}")
+    caption = explored_graph(trace, result.wmq)
+    assert caption.status == "budget_exhausted" and caption.wmq == result.wmq
+    source = to_dot(caption).source
+    assert f"budget_exhausted, WMQ {result.wmq} (unique)" in source and "not solved, WMQ 0" not in source
+    assert json.loads(result.model_dump_json())["plan"] == []

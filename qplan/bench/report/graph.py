@@ -69,10 +69,11 @@ class ExploredGraph:
     plan_states: list[int]  # the states the plan passes through, start first (as far as it could be followed)
     goal: int | None
     solved: bool
-    wmq: int
+    wmq: int | None  # None: counted outside the oracle and not recorded in the trace
     accounting: str
     notes: list[str] = field(default_factory=list)
     counts_only: bool = False  # Fast Downward: no states recorded, only its counts
+    status: str = ""  # the run's status as recorded (budget_exhausted, no_plan, ...)
     kept: set[int] | None = None  # after limit(): the states drawn (None: all)
     hidden: set[int] = field(default_factory=set)  # after limit(): indices of edges not drawn
     stubs: dict[int, int] = field(default_factory=dict)  # drawn state -> queries not drawn
@@ -103,7 +104,7 @@ class ExploredGraph:
         return {s for s in range(len(self.states)) if s not in asked and s != self.goal} if not self.counts_only else set()
 
 
-def explored_graph(trace: Trace) -> ExploredGraph:
+def explored_graph(trace: Trace, wmq: int | None = None) -> ExploredGraph:
     """Every state and query of ``trace`` as a graph (nothing left out yet: see ``limit``)."""
     edges: list[Edge] = []
     first: dict[tuple[int, str], Edge] = {}
@@ -144,11 +145,20 @@ def explored_graph(trace: Trace) -> ExploredGraph:
     status = str(trace.config.get("status", ""))
     solved = status == "solved"
     queries = trace.queries()
+    recorded_wmq = wmq
     wmq = queries[-1].wmq_after if queries else 0
     notes: list[str] = []
     counts_only = False
     fd = [n for n in trace.events if isinstance(n, NoteEvent) and "evaluated" in n.data and not queries]
-    if fd:
+    if not queries and status == "budget_exhausted" and not fd:
+        # A budget spent without one oracle query was counted outside it: Fast Downward, stopped
+        # past the budget before it reported any counts. Its WMQ is the run result's (when known).
+        counts_only = True
+        wmq = recorded_wmq
+        where = f"at WMQ {wmq}" if wmq is not None else "(its WMQ is in the run's result, not the trace)"
+        notes.append(f"the search ran outside the oracle and was stopped past the budget {where};\n"
+                     "none of its states were recorded")
+    elif fd:
         counts_only = True
         data = fd[-1].data
         wmq = max(int(data.get("evaluated", 0)) - 1, 0)
@@ -169,7 +179,7 @@ def explored_graph(trace: Trace) -> ExploredGraph:
     title = f"{trace.planner} on {trace.problem}" + (f"\nmodel {trace.model}" if trace.model else "")
     return ExploredGraph(title=title, states=trace.states, edges=edges, plan=plan, plan_states=plan_states,
                          goal=goal, solved=solved, wmq=wmq, accounting=trace.accounting, notes=notes,
-                         counts_only=counts_only)
+                         counts_only=counts_only, status=status)
 
 
 def _step_refusal(step: StepEvent, first: dict, refusals: dict, edges: list[Edge]) -> None:
@@ -363,11 +373,12 @@ def _change(before: list[str], after: list[str]) -> str:
 
 def _caption(graph: ExploredGraph) -> str:
     queries = sum(len(e.queries) for e in graph.edges)
-    status = "solved" if graph.solved else "not solved"
+    status = "solved" if graph.solved else (graph.status or "not solved")
     before = sum(1 for e in graph.refused() if not e.queries)
     unasked = f"; {before} actions refused before asking" if before else ""
     lines = [graph.title,
-             f"{status}, WMQ {graph.wmq} ({graph.accounting}); {len(graph.states)} states, {queries} queries "
+             f"{status}, WMQ {'?' if graph.wmq is None else graph.wmq} ({graph.accounting}); "
+             f"{len(graph.states)} states, {queries} queries "
              f"({sum(len(e.queries) for e in graph.repeats())} repeated, {sum(len(e.queries) for e in graph.refused())} "
              f"refused{unasked}); plan of {len(graph.plan)} steps"]
     if not graph.counts_only:
@@ -430,5 +441,6 @@ def write_graph(graph: ExploredGraph, path: str | Path) -> Written:
     return Written(path)
 
 
-def draw_trace(trace: Trace, path: str | Path, max_states: int = DEFAULT_LIMIT) -> Written:
-    return write_graph(limit(explored_graph(trace), max_states), path)
+def draw_trace(trace: Trace, path: str | Path, max_states: int = DEFAULT_LIMIT, wmq: int | None = None) -> Written:
+    """Draw ``trace``; ``wmq`` is the run result's count, for runs counted outside the oracle."""
+    return write_graph(limit(explored_graph(trace, wmq), max_states), path)

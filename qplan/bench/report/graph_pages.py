@@ -146,7 +146,7 @@ def _draw(base: Path, result: RunResult, problem_folder: Path, max_states: int, 
         target = target.with_name(f"{name}-{copy}.svg")
     used.add(target)
     try:
-        written = draw_trace(load_trace(trace_path), target, max_states)
+        written = draw_trace(load_trace(trace_path), target, max_states, wmq=result.wmq)
     except QplanError as exc:
         return RunGraph(result, None, str(exc))
     note = None if not written.dot_missing else "Graphviz 'dot' is missing: only the layout source was written"
