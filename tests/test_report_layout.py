@@ -277,8 +277,8 @@ def test_paper_classical_rows_say_when_they_are_another_configuration(tmp_path):
     folder = write_run(tmp_path, rows)
     data = json.loads(runner.invoke(app, ["report", str(folder), "--format", "json", "--reference", "paper"]).stdout)
     ref = {r["domain"]: r["model"] for r in data["reference"]}
-    assert ref["grippers"] == "FD gbfs+ff, not the configuration run here (classical:gbfs-lmcut)"
-    assert ref["logistics"] == "FD causal graph, not the configuration run here (classical:gbfs-ff)"
+    assert ref["grippers"] == "FD gbfs+ff, not gbfs-lmcut"
+    assert ref["logistics"] == "FD causal graph, not gbfs-ff"
     md = runner.invoke(app, ["report", str(folder), "--format", "markdown", "--reference", "paper"]).stdout
     assert "stops Fast Downward at its first progress report past the budget" in md
     page = tmp_path / "r.html"

@@ -373,7 +373,7 @@ def _change(before: list[str], after: list[str]) -> str:
 
 def _caption(graph: ExploredGraph) -> str:
     queries = sum(len(e.queries) for e in graph.edges)
-    status = "solved" if graph.solved else (graph.status or "not solved")
+    status = "solved" if graph.solved else (graph.status if graph.counts_only and graph.status else "not solved")
     before = sum(1 for e in graph.refused() if not e.queries)
     unasked = f"; {before} actions refused before asking" if before else ""
     lines = [graph.title,

@@ -73,8 +73,8 @@ def _setting(value, rows: list[Row], counterpart: str | None) -> str:
                   and classical_search(r.planner) is not None})
     other = [p for p in ran if classical_search(p) != value.search]
     if not other:
-        return f"{value.setting}, as run here"
-    return f"{value.setting}, not the configuration run here ({', '.join(other)})"
+        return value.setting
+    return f"{value.setting}, not {', '.join(p.removeprefix('classical:') for p in other)}"
 
 
 CLASSICAL_NOTE = ("Classical rows: qplan stops Fast Downward at its first progress report past the budget, so "
