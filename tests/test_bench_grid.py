@@ -84,3 +84,17 @@ def test_help_and_local_benches_never_import_ray(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert "AFTER HELP False" in out and "AFTER BENCH False" in out
     assert "--executor" in out and "--ray-address" in out
+
+
+def test_dry_run_estimate_follows_the_decision_limit(tmp_path):
+    import re
+
+    folder = problem_folder(tmp_path, count=2)
+    prompts = {}
+    for steps in (1, 2, 20):
+        result = runner.invoke(app, ["bench", str(folder), "--planner", "react", "--model", "openai/gpt-4o",
+                                     "--max-steps", str(steps), "--out", str(tmp_path / "run"), "--dry-run"])
+        assert result.exit_code == 0, result.stderr
+        prompts[steps] = float(re.search(r"react: 2 runs, ~([\d.]+)k prompt", result.stdout).group(1))
+    assert prompts[1] < prompts[2] < prompts[20]
+    assert prompts[20] >= 10 * prompts[1]  # ReAct makes one call per decision

@@ -15,6 +15,10 @@ TYPICAL_CALLS = {"boomerang": 5.69, "react": 13.69, "react-select": 13.69, "refl
 # Later calls carry history; this factor turns the first prompt into a mean prompt.
 HISTORY_GROWTH = {"boomerang": 2.5, "react": 3.0, "react-select": 3.0, "reflexion": 3.0}
 COMPLETION_TOKENS = 250
+PAPER_STEPS = 20  # the decision limit behind TYPICAL_CALLS
+# Model calls per decision at most (proposals, ratings, re-prompts for an unreadable reply):
+# a decision limit below the paper's caps the calls a run can make.
+CALLS_PER_STEP = {"toi-bfs": 2.0, "toi-dfs": 1.5, "reflexion": 1.2}
 
 
 @dataclass
@@ -57,7 +61,26 @@ def _raise_stop(messages):
     raise _Stop("dry run: first request captured")
 
 
-def estimate(runs, model: str) -> list[Estimate]:
+def calls_per_run(planner: str, max_steps: int | None) -> float:
+    """The typical calls of a run of ``planner`` under a decision limit of ``max_steps``:
+    the paper's mean, cut to what the limit allows (one-call planners are not limited)."""
+    typical = TYPICAL_CALLS.get(planner, 10.0)
+    if max_steps is None or typical <= 1.0:
+        return typical
+    return min(typical, max_steps * CALLS_PER_STEP.get(planner, 1.0))
+
+
+def history_growth(planner: str, calls: float) -> float:
+    """The mean prompt over the first: history grows with each call, so fewer calls carry less."""
+    growth = HISTORY_GROWTH.get(planner, 1.0)
+    typical = TYPICAL_CALLS.get(planner, 10.0)
+    if typical <= 1.0 or calls >= typical:
+        return growth
+    return 1.0 + (growth - 1.0) * max(0.0, calls - 1.0) / (typical - 1.0)
+
+
+def estimate(runs, model: str, max_steps: int | None = None) -> list[Estimate]:
+    """Tokens and cost of ``runs`` with ``model``; ``max_steps`` is the bench's decision limit."""
     from qplan.llm.client import price
     from qplan.llm.providers import import_litellm
 
@@ -70,8 +93,8 @@ def estimate(runs, model: str) -> list[Estimate]:
     for planner, planner_runs in by_planner.items():
         sample = planner_runs[:3]
         first = first_prompt_tokens(planner, [r.problem_path for r in sample], [r.domain_path for r in sample], model)
-        calls = TYPICAL_CALLS.get(planner, 10.0)
-        prompt = first * calls * HISTORY_GROWTH.get(planner, 1.0)
+        calls = calls_per_run(planner, max_steps)
+        prompt = first * calls * history_growth(planner, calls)
         completion = COMPLETION_TOKENS * calls
         per_run = price(litellm, model, int(prompt), int(completion))
         n = len(planner_runs)

@@ -165,16 +165,21 @@ def _dry_run(config, runs) -> None:
     from qplan.bench.estimate import estimate
 
     models = list(dict.fromkeys(r.model for r in left if r.model))
-    pairs = [(m, row) for m in models for row in estimate([r for r in left if r.model in (m, None)], m)]
+    pairs = [(m, row) for m in models
+             for row in estimate([r for r in left if r.model in (m, None)], m, config.max_steps)]
     rows = [row for _, row in pairs]
     for model, row in pairs:
         cost = "price unknown" if row.cost_usd is None else f"~${row.cost_usd:.2f}"
         label = row.planner if len(models) < 2 else f"{row.planner} ({model})"
-        print(f"  {label}: {row.runs} runs, ~{row.prompt_tokens / 1e3:.0f}k prompt + "
-              f"~{row.completion_tokens / 1e3:.0f}k completion tokens, {cost}")
+        print(f"  {label}: {row.runs} runs, ~{_thousands(row.prompt_tokens)} prompt + "
+              f"~{_thousands(row.completion_tokens)} completion tokens, {cost}")
     known = [r.cost_usd for r in rows if r.cost_usd is not None]
     if known:
         print(f"  total ~${sum(known):.2f} (rough: first prompts on a sample x typical calls per run)")
+
+
+def _thousands(tokens: float) -> str:
+    return f"{tokens / 1e3:.1f}k" if tokens < 10_000 else f"{tokens / 1e3:.0f}k"
 
 
 def _runtime_env(text: str | None) -> dict | None:
