@@ -223,3 +223,24 @@ def test_replay_step_with_stdin_closed_or_at_its_end_ends_cleanly(tmp_path, monk
     monkeypatch.setattr(sys, "stderr", errors)
     assert replay_cli._pause() is False
     assert "q: quit" in errors.getvalue()  # a terminal user is told what the wait is for
+
+
+def test_replay_of_a_plan_file_says_what_a_trace_is_without_quoting_it(tmp_path):
+    plan = tmp_path / "plan.txt"
+    plan.write_text("unstack(a,c)\nput-down(a)\n")
+    out = runner.invoke(app, ["replay", str(plan)])
+    assert out.exit_code == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "not JSON" in lines[0] and "RUN_DIR/traces/" in lines[0]
+    assert "unstack" not in out.stderr and "input_value" not in out.stderr
+
+
+def test_replay_of_a_planbench_results_file_names_what_it_is(tmp_path):
+    results = tmp_path / "task_1_plan_generation.json"
+    results.write_text(json.dumps({"task": "t1", "engine": "gpt-4_chat", "domain": "blocksworld",
+                                   "instances": [{"instance_id": 2, "query": "SECRET-PROMPT", "llm_raw_response": "x"}]}))
+    out = runner.invoke(app, ["replay", str(results)])
+    assert out.exit_code == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "is a PlanBench results file" in lines[0] and "not a trace" in lines[0]
+    assert "SECRET-PROMPT" not in out.stderr
