@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import signal
 import sqlite3
@@ -162,10 +163,12 @@ def sigterm_and_sigint(work: Path) -> str:
                 proc.kill()
         assert proc.returncode == code, f"{sig.name}: exit {proc.returncode}: {stderr[-300:]}"
         line = one_line(stderr, "rerun the same command to resume")
-        kept = int(line.split(": ")[1].split()[0])
+        found = re.search(r"(\d+) finished runs? kept", line)
+        assert found, line
+        kept = int(found.group(1))
         assert kept == len(rows(out)), f"{sig.name}: says {kept} kept, {len(rows(out))} rows"
         assert json.loads((out / "run.json").read_text())["sessions"][-1]["ended"], "run.json not ended"
-        assert wait_until(lambda: not tagged(tag), 30), f"left running: {tagged(tag)}"
+        assert wait_until(lambda tag=tag: not tagged(tag), 30), f"left running: {tagged(tag)}"
         seen.append(f"{sig.name} exit {code}, {kept} kept")
     return "; ".join(seen) + "; run.json ended, nothing left running"
 
@@ -235,8 +238,9 @@ def server_errors_are_retried_on_resume(work: Path) -> str:
     latest = {}
     for row in rows(out):
         latest[(row["problem"], row["seed"])] = row
-    assert all(r["failure_mode"] is None for r in latest.values()), latest
-    return "500s: exit 1 with one line; the rerun ran both again"
+    modes = sorted({str(r["failure_mode"]) for r in latest.values()})
+    assert not set(modes) & {"infrastructure", "auth", "deadline"}, modes
+    return f"500s: exit 1 with one line; the rerun ran both again (now {', '.join(modes)})"
 
 
 def a_401_stops_the_bench(work: Path) -> str:

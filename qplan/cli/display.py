@@ -7,7 +7,6 @@ from rich.markup import escape as _markup_escape
 from rich.table import Table
 
 from qplan.cli.safe_text import printable
-
 from qplan.core.records import Event, LLMCallEvent, NoteEvent, QueryEvent, RunResult, StepEvent
 
 

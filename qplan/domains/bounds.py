@@ -88,12 +88,12 @@ class Clock:
                                  f"the problem is too big to ground (set {MEMORY_ENV} to allow more)")
 
 
-_current: contextvars.ContextVar[LoadLimits] = contextvars.ContextVar("qplan_load_limits", default=LoadLimits())
+_current: contextvars.ContextVar[LoadLimits | None] = contextvars.ContextVar("qplan_load_limits", default=None)
 
 
 def current() -> LoadLimits:
     """The limits loading uses when none are given: set by ``limits`` (the CLI's --deadline)."""
-    return _current.get()
+    return _current.get() or LoadLimits()
 
 
 def use(deadline_s: float | None = None, memory_mb: int | None = None) -> LoadLimits:
