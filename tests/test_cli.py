@@ -167,6 +167,7 @@ def test_a_domain_file_given_as_the_problem_says_so():
     assert "is a domain file, not a problem" in one_error_line(result)
 
 
+@pytest.mark.slow
 def test_a_missing_api_key_fails_before_litellm_loads_and_prints_no_result_line(tmp_path):
     import os
 

@@ -363,6 +363,7 @@ def test_a_damaged_cache_is_named_with_how_to_reset_it(qplan_home):
 
 @pytest.mark.skipif(not private_tmpfs_available(), reason="needs root and unshare to mount a private 64 kB "
                     "tmpfs; test_a_full_disk_is_never_called_damage covers the message with a simulated error")
+@pytest.mark.slow
 def test_a_full_disk_under_qplan_home_does_not_call_the_cache_damaged(tmp_path):
     disk = tmp_path / "disk"
     disk.mkdir()

@@ -31,6 +31,7 @@ def test_urls_without_credentials_and_email_addresses_are_kept():
         assert redact(text) == text
 
 
+@pytest.mark.slow
 def test_a_password_in_api_base_is_in_no_file_a_bench_and_its_report_write(tmp_path, qplan_home, monkeypatch):
     monkeypatch.setenv("OPENAI_API_KEY", "unused-key-for-the-local-server")
     folder = problem_folder(tmp_path, count=1)

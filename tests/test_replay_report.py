@@ -3,6 +3,7 @@ import io
 import json
 from html.parser import HTMLParser
 
+import pytest
 from typer.testing import CliRunner
 
 from qplan.bench.report.metrics import success_curve, table
@@ -179,6 +180,7 @@ def test_report_on_a_real_bench(tmp_path):
 ESCAPES = "\x1b]0;PWNTITLE\x07\x1b[31m"
 
 
+@pytest.mark.slow
 def test_replay_shows_terminal_escapes_from_a_reply_escaped(tmp_path):
     problem = tmp_path / "small.pddl"
     small_problem(tmp_path)

@@ -155,6 +155,7 @@ def test_a_pddl_link_to_itself_or_to_nothing_is_one_line(tmp_path):
 
 @pytest.mark.skipif(not private_tmpfs_available(), reason="needs root and unshare to mount a private 1 MB tmpfs; "
                     "test_a_failed_write_leaves_no_file_behind covers the same code with a simulated ENOSPC")
+@pytest.mark.slow
 def test_report_on_a_full_disk_is_one_line_and_leaves_no_empty_file(bench, tmp_path):
     disk = tmp_path / "disk"
     disk.mkdir()

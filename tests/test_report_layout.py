@@ -250,6 +250,7 @@ def test_all_solved_and_none_solved_groups_plot(tmp_path):
     assert any(p.name == "blocksworld-success-by-length.png" for p in paths)
 
 
+@pytest.mark.slow
 def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(tmp_path):
     paths = [f"domains/blocksworld/problems/p{i:03d}.pddl" for i in range(1, 88)]
     manifest = {**MANIFEST, "sessions": [{"command": ["qplan", "bench", *paths, "--planner", "bfs"],
@@ -263,6 +264,7 @@ def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(t
     assert shown.count("p042.pddl") == 0 and folded.count("p042.pddl") == 1
 
 
+@pytest.mark.slow
 def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
     folder = write_run(tmp_path, MIXED, MANIFEST)
     for extra, stars in (([], False), (["--reference", "paper"], True)):
@@ -271,6 +273,7 @@ def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
         assert ("stars mark the paper" in page.read_text()) is stars
 
 
+@pytest.mark.slow
 def test_paper_classical_rows_say_when_they_are_another_configuration(tmp_path):
     rows = [*many("classical:gbfs-lmcut", "grippers", 3, 2), *many("classical:gbfs-ff", "logistics", 1, 4),
             *many("classical:gbfs-cg", "logistics", 1, 4)]
