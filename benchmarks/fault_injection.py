@@ -21,6 +21,7 @@ import re
 import shutil
 import signal
 import sqlite3
+import subprocess
 import sys
 import tempfile
 import time
@@ -35,6 +36,7 @@ from tests.bench_helpers import problem_folder  # noqa: E402
 from tests.fault_server import FaultServer  # noqa: E402
 from tests.integrity_helpers import (  # noqa: E402
     SECRET,
+    env_for,
     files_holding,
     new_tag,
     on_a_full_disk,
@@ -84,6 +86,14 @@ def rows(out: Path) -> list[dict]:
 
 def keys(out: Path) -> set:
     return {(r["planner"], r.get("model"), r["seed"], r.get("problem_sha256")) for r in rows(out)}
+
+
+def spawn_bench(args: list[str], home: Path, tag: str) -> subprocess.Popen:
+    """qplan as a real process that takes Ctrl-C even when this script runs in the background
+    (a shell starts background jobs with SIGINT ignored, and children inherit that)."""
+    return subprocess.Popen([sys.executable, "-m", "qplan", *args], env=env_for(home, tag), cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def slow_bench(work: Path) -> tuple[Path, list[str]]:
@@ -153,7 +163,7 @@ def sigterm_and_sigint(work: Path) -> str:
         sub.mkdir()
         out, args = slow_bench(sub)
         tag = new_tag()
-        proc = spawn(args, sub / "home", tag)
+        proc = spawn_bench(args, sub / "home", tag)
         try:
             wait_for_runs(out, 3, tag)
             proc.send_signal(sig)
