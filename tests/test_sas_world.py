@@ -291,10 +291,12 @@ def test_translation_of_a_huge_problem_stops_at_the_deadline_in_one_line(tmp_pat
 
 @pytest.mark.slow
 def test_translation_stops_at_the_memory_limit(tmp_path):
-    from qplan.domains.bounds import LoadLimitError, limits
+    from qplan.domains.bounds import Clock, LoadLimitError
+    from qplan.domains.sas.translate import translate
 
     big = _many_blocks(tmp_path, 700)
-    # The deadline only keeps the test short should the cap not bite.
-    with limits(deadline_s=60, memory_mb=100), pytest.raises(
-            LoadLimitError, match="translator\\) stopped at the memory limit of 100 MB"):
-        SASWorld.from_files(DOMAINS / "blocksworld" / "domain.pddl", big)
+    # The translator's own cap (its child process's address space), whatever this process uses;
+    # the time limit only keeps the test short should the cap not bite.
+    clock = Clock(deadline_s=60, ends=None, memory_mb=100)
+    with pytest.raises(LoadLimitError, match="translator\\) stopped at the memory limit of 100 MB"):
+        translate(DOMAINS / "blocksworld" / "domain.pddl", big, timeout_s=60, clock=clock)
