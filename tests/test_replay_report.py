@@ -3,6 +3,7 @@ import io
 import json
 from html.parser import HTMLParser
 
+import pytest
 from typer.testing import CliRunner
 
 from qplan.bench.report.metrics import success_curve, table
@@ -174,3 +175,74 @@ def test_report_on_a_real_bench(tmp_path):
     out = runner.invoke(app, ["report", str(tmp_path / "b"), "--format", "json"])
     row = json.loads(out.stdout)["rows"][0]
     assert row["runs"] == 3 and row["planner"] == "classical" and row["optimality"] is not None
+
+
+ESCAPES = "\x1b]0;PWNTITLE\x07\x1b[31m"
+
+
+@pytest.mark.slow
+def test_replay_shows_terminal_escapes_from_a_reply_escaped(tmp_path):
+    problem = tmp_path / "small.pddl"
+    small_problem(tmp_path)
+    scripted("esc").enqueue(SEQ + "unstack(a,b) " + ESCAPES, SEQ + ", ".join(PLAN))
+    trace = tmp_path / "trace.json"
+    solved = runner.invoke(app, ["solve", str(problem), "--domain", "domains/blocksworld/domain.pddl",
+                                 "--planner", "boomerang", "--model", "fake/esc", "--trace", str(trace), "--json"])
+    assert solved.exit_code == 0, solved.stderr
+    for args in (["replay", str(trace)], ["replay", str(trace), "--full"], ["llm", "log", "--full"],
+                 ["llm", "log"]):
+        out = runner.invoke(app, args)
+        assert out.exit_code == 0, out.stderr
+        assert "\x1b" not in out.stdout and "\x07" not in out.stdout, args
+        if "--full" in args or args[0] == "replay":
+            assert "PWNTITLE" in out.stdout and "\\x1b" in out.stdout, args
+
+
+def test_replay_step_with_stdin_closed_or_at_its_end_ends_cleanly(tmp_path, monkeypatch):
+    import subprocess
+    import sys
+
+    import typer
+
+    from qplan.cli import replay as replay_cli
+
+    trace, _ = solved_trace(tmp_path)
+    done = subprocess.run(f'"{sys.executable}" -m qplan replay "{trace}" --step <&-', shell=True,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "internal error" not in done.stderr
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    def ctrl_d():
+        raise EOFError  # what click's getchar raises for Ctrl-D on a terminal
+
+    monkeypatch.setattr(sys, "stdin", Terminal())
+    monkeypatch.setattr(typer, "getchar", ctrl_d)
+    errors = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", errors)
+    assert replay_cli._pause() is False
+    assert "q: quit" in errors.getvalue()  # a terminal user is told what the wait is for
+
+
+def test_replay_of_a_plan_file_says_what_a_trace_is_without_quoting_it(tmp_path):
+    plan = tmp_path / "plan.txt"
+    plan.write_text("unstack(a,c)\nput-down(a)\n")
+    out = runner.invoke(app, ["replay", str(plan)])
+    assert out.exit_code == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "not JSON" in lines[0] and "RUN_DIR/traces/" in lines[0]
+    assert "unstack" not in out.stderr and "input_value" not in out.stderr
+
+
+def test_replay_of_a_planbench_results_file_names_what_it_is(tmp_path):
+    results = tmp_path / "task_1_plan_generation.json"
+    results.write_text(json.dumps({"task": "t1", "engine": "gpt-4_chat", "domain": "blocksworld",
+                                   "instances": [{"instance_id": 2, "query": "SECRET-PROMPT", "llm_raw_response": "x"}]}))
+    out = runner.invoke(app, ["replay", str(results)])
+    assert out.exit_code == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "is a PlanBench results file" in lines[0] and "not a trace" in lines[0]
+    assert "SECRET-PROMPT" not in out.stderr

@@ -248,3 +248,42 @@ def test_all_solved_and_none_solved_groups_plot(tmp_path):
     rows += many("boomerang", "blocksworld", 0, 7, model="m", calls=1)
     paths = plots.write_plots(rows, tmp_path, reference=True)
     assert any(p.name == "blocksworld-success-by-length.png" for p in paths)
+
+
+@pytest.mark.slow
+def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(tmp_path):
+    paths = [f"domains/blocksworld/problems/p{i:03d}.pddl" for i in range(1, 88)]
+    manifest = {**MANIFEST, "sessions": [{"command": ["qplan", "bench", *paths, "--planner", "bfs"],
+                                          "started": "2026-12-15T08:00:00", "ended": None}]}
+    folder = write_run(tmp_path, MIXED, manifest)
+    page = tmp_path / "report.html"
+    assert runner.invoke(app, ["report", str(folder), "--html", str(page)]).exit_code == 0
+    text = page.read_text()
+    assert "qplan bench [87 problems under domains/blocksworld/problems] --planner bfs" in text
+    shown, _, folded = text.partition("<details>")
+    assert shown.count("p042.pddl") == 0 and folded.count("p042.pddl") == 1
+
+
+@pytest.mark.slow
+def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
+    folder = write_run(tmp_path, MIXED, MANIFEST)
+    for extra, stars in (([], False), (["--reference", "paper"], True)):
+        page = tmp_path / f"report{len(extra)}.html"
+        assert runner.invoke(app, ["report", str(folder), "--html", str(page), *extra]).exit_code == 0
+        assert ("stars mark the paper" in page.read_text()) is stars
+
+
+@pytest.mark.slow
+def test_paper_classical_rows_say_when_they_are_another_configuration(tmp_path):
+    rows = [*many("classical:gbfs-lmcut", "grippers", 3, 2), *many("classical:gbfs-ff", "logistics", 1, 4),
+            *many("classical:gbfs-cg", "logistics", 1, 4)]
+    folder = write_run(tmp_path, rows)
+    data = json.loads(runner.invoke(app, ["report", str(folder), "--format", "json", "--reference", "paper"]).stdout)
+    ref = {r["domain"]: r["model"] for r in data["reference"]}
+    assert ref["grippers"] == "FD gbfs+ff, not gbfs-lmcut"
+    assert ref["logistics"] == "FD causal graph, not gbfs-ff"
+    md = runner.invoke(app, ["report", str(folder), "--format", "markdown", "--reference", "paper"]).stdout
+    assert "stops Fast Downward at its first progress report past the budget" in md
+    page = tmp_path / "r.html"
+    assert runner.invoke(app, ["report", str(folder), "--reference", "paper", "--html", str(page)]).exit_code == 0
+    assert "ran every search to completion" in page.read_text()

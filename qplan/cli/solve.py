@@ -61,7 +61,9 @@ def solve(
     from qplan.domains.backends import WORLDS
 
     opt.choice(world, WORLDS, "world model")
-    loaded = load_problem(problem, domain, world)
+    from qplan.domains.bounds import LoadLimits
+
+    loaded = load_problem(problem, domain, world, LoadLimits(deadline_s=deadline))
     console = Console()
     live = None
     if not json_out and console.is_terminal:
@@ -82,6 +84,8 @@ def solve(
             trace.write_text(redact(run_trace.model_dump_json(indent=1)) + "\n")
         except OSError as exc:  # the result is still printed below
             trace_error = f"could not write the trace to {trace}: {exc.strerror}"
+    if result.failure_mode == "auth" and not json_out:  # nothing was run: no result line, only why
+        raise fail(f"not solved: {result.error}", 2)
     if json_out:
         sys.stdout.write(result.model_dump_json() + "\n")
     elif console.is_terminal:

@@ -9,6 +9,7 @@ from qplan.core.errors import InputFileError, PDDLError
 from qplan.core.problem import LoadedProblem
 from qplan.core.urls import ServedProblem, served_url
 from qplan.domains.backends import open_pddl_world
+from qplan.domains.bounds import LoadLimits
 
 META_FILE = "meta.json"
 
@@ -61,7 +62,8 @@ def _read_json(path: Path) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto") -> LoadedProblem:
+def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto",
+                 limits: LoadLimits | None = None) -> LoadedProblem:
     url = served_url(problem)
     if url is not None:
         return load_served(url)
@@ -78,8 +80,11 @@ def load_problem(problem: str | Path, domain: str | Path | None = None, world: s
             return plugged
     if not problem_path.is_file():
         raise InputFileError(f"problem file not found: {problem_path}")
+    if _is_domain_file(problem_path) and (problem_path.name == "domain.pddl" or not domain):
+        raise InputFileError(f"{problem_path} is a domain file, not a problem; name a problem file "
+                             "(its domain is found beside it, or given with --domain)")
     domain_path = Path(domain) if domain else find_domain(problem_path)
-    world_model = open_pddl_world(domain_path, problem_path, world)
+    world_model = open_pddl_world(domain_path, problem_path, world, limits)
     return LoadedProblem(
         world=world_model,
         key=problem_key(problem_path),
@@ -171,5 +176,11 @@ def load_served(url: str) -> LoadedProblem:
 def _is_domain_file(path: Path) -> bool:
     if path.name == "domain.pddl":
         return True
-    head = path.read_text(errors="replace")[:400].lower()
+    if path.is_symlink() and not path.exists():
+        raise InputFileError(f"{path} is a symbolic link that leads to no file (dangling, or a loop)")
+    try:
+        with path.open(encoding="utf-8", errors="replace") as handle:
+            head = handle.read(400).lower()
+    except OSError as exc:
+        raise InputFileError(f"cannot read {path}: {exc.strerror}") from None
     return "(domain" in head and "(problem" not in head

@@ -13,13 +13,13 @@ from pathlib import Path
 from qplan.bench.report.metrics import grouped, success_by_optimal_length, success_curve, wilson
 from qplan.bench.report.reference import canonical_domain, paper_planner, paper_value
 from qplan.bench.report.style import line_style, look
+from qplan.core.files import atomic_target
 from qplan.core.records import RunResult
 
 MIN_RUNS_FOR_BAND = 5
 KINDS = {
     "success-vs-budget": "{domain}: share of runs that reached the goal within each WMQ budget B (a run solved "
-                         "with W queries counts for every B ≥ W), with Wilson 95 % bands; stars mark the paper's "
-                         "success at 20 WMQ for the planners run here",
+                         "with W queries counts for every B ≥ W), with Wilson 95 % bands",
     "wmq-histogram": "{domain}: how many runs made each number of world-model queries; failed runs are counted "
                      "in the 'failed' bar",
     "success-by-length": "{domain}: success rate by the problem's optimal plan length, with Wilson 95 % intervals "
@@ -29,11 +29,16 @@ KINDS = {
 }
 
 
-def figure_caption(stem: str) -> str:
-    """What the figure named ``stem`` shows (the HTML report's caption)."""
+STARS = "; stars mark the paper's success at 20 WMQ for the planners run here"
+
+
+def figure_caption(stem: str, reference: bool = False) -> str:
+    """What the figure named ``stem`` shows (the HTML report's caption); the paper's stars are
+    mentioned only when they were drawn (``--reference paper``)."""
     for kind, text in KINDS.items():
         if stem.endswith("-" + kind):
-            return text.format(domain=stem[: -len(kind) - 1])
+            return text.format(domain=stem[: -len(kind) - 1]) + (STARS if reference and kind == "success-vs-budget"
+                                                                 else "")
     return stem.replace("-", " ").replace("_", " ")
 
 
@@ -56,8 +61,11 @@ def _label(planner: str, model: str, n: int) -> str:
 def _save(fig, out: Path, name: str) -> list[Path]:
     paths = [out / f"{name}.png", out / f"{name}.svg"]
     for path in paths:
-        # Fixed metadata keeps the files identical from one run to the next.
-        fig.savefig(path, dpi=110, bbox_inches="tight", metadata={"Date": None} if path.suffix == ".svg" else None)
+        # Fixed metadata keeps the files identical from one run to the next; a temporary file
+        # renamed into place keeps a full disk from leaving a 0-byte figure.
+        with atomic_target(path) as tmp:
+            fig.savefig(tmp, format=path.suffix[1:], dpi=110, bbox_inches="tight",
+                        metadata={"Date": None} if path.suffix == ".svg" else None)
     return paths
 
 
