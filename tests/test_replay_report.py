@@ -237,12 +237,14 @@ def test_replay_of_a_plan_file_says_what_a_trace_is_without_quoting_it(tmp_path)
     assert "unstack" not in out.stderr and "input_value" not in out.stderr
 
 
-def test_replay_of_a_planbench_results_file_names_what_it_is(tmp_path):
+def test_replay_of_a_damaged_planbench_results_file_is_one_line_without_its_text(tmp_path):
     results = tmp_path / "task_1_plan_generation.json"
     results.write_text(json.dumps({"task": "t1", "engine": "gpt-4_chat", "domain": "blocksworld",
                                    "instances": [{"instance_id": 2, "query": "SECRET-PROMPT", "llm_raw_response": "x"}]}))
     out = runner.invoke(app, ["replay", str(results)])
     assert out.exit_code == 2
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "is a PlanBench results file" in lines[0] and "not a trace" in lines[0]
+    # PlanBench results files are replayed (qplan.bench.replay.planbench); this one lacks verdicts.
+    assert len(lines) == 1 and "instance 2 has no recorded verdict" in lines[0]
+    assert "SECRET-PROMPT" not in out.stderr + out.stdout
     assert "SECRET-PROMPT" not in out.stderr
