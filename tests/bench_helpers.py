@@ -27,3 +27,21 @@ def plan_reply(messages):
     valid = prompt.rsplit("Valid Actions:", 1)[1].split("Goal State:")[0]
     first = next(line[2:].strip() for line in valid.splitlines() if line.startswith("- "))
     return f"Think: go.\nAction Sequence: {first}"
+
+
+def bench_with_fake_model(tmp_path, home):
+    """A Boomerang bench on two shipped problems with the scripted model, run under ``home``."""
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+    from qplan.llm.fake import scripted
+
+    runner = CliRunner()
+    folder = problem_folder(tmp_path, count=2)
+    scripted("fh").default = plan_reply
+    out = tmp_path / "run"
+    env = {"QPLAN_HOME": str(home)}
+    result = runner.invoke(app, ["bench", str(folder), str(DOMAINS / "grippers" / "problems" / "p001.pddl"),
+                                 "--planner", "boomerang", "--model", "fake/fh", "--out", str(out)], env=env)
+    assert result.exit_code == 0, result.stderr
+    return out, result

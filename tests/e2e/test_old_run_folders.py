@@ -14,7 +14,7 @@ import pytest
 from qplan.bench.results import iter_results, load_results
 from qplan.bench.tracefile import load_trace
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OLD = ROOT / "tests" / "data" / "run_before_driver"
 PROBLEMS = ["domains/blocksworld/problems/p001.pddl", "domains/blocksworld/problems/p002.pddl",
             "domains/grippers/problems/p001.pddl"]
