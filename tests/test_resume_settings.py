@@ -92,3 +92,16 @@ def test_a_resume_with_other_planner_options_is_refused(tmp_path):
     refused = cli("bench", folder, "--planner", "io", *model, "--out", out, "-o", "temperature=1")
     assert refused.exit_code == 2
     assert_one_error_line(refused.stderr, "planner options", "use another --out")
+
+
+def test_a_dry_run_refuses_the_settings_the_real_run_would_refuse(tmp_path):
+    folder = problem_folder(tmp_path, count=2)
+    out = tmp_path / "run"
+    assert cli("bench", folder, "--planner", "bfs", "--out", out, "--max-steps", "2").exit_code == 0
+    same = cli("bench", folder, "--planner", "bfs", "--out", out, "--max-steps", "2", "--dry-run")
+    assert same.exit_code == 0 and "2 runs (2 already in" in same.stdout and "0 to run" in same.stdout
+    for flags in (["--max-steps", "3"], ["--budget", "5"]):
+        dry = cli("bench", folder, "--planner", "bfs", "--out", out, *flags, "--dry-run")
+        real = cli("bench", folder, "--planner", "bfs", "--out", out, *flags)
+        assert dry.exit_code == real.exit_code == 2
+        assert dry.stderr == real.stderr and "use another --out" in dry.stderr and "to run" not in dry.stdout

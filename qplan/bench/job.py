@@ -137,12 +137,13 @@ def run_job(job: Job, store=None) -> dict:
 
 def _run_named(job: Job, store) -> tuple[RunResult, str | None]:
     """A problem the worker opens by its name: it connects to the server, or asks its plugin."""
+    from qplan.domains.bounds import LoadLimits
     from qplan.domains.load import load_problem
 
     shipped = job.problem
     try:
         options = run_options(job, store)
-        problem = load_problem(shipped.named, None, options.world)
+        problem = load_problem(shipped.named, None, options.world, LoadLimits(deadline_s=options.deadline_s))
         result, trace = run_planner(problem, job.spec.planner, options)
     except QplanError as exc:
         result = error_result(job, shipped.folder, None, str(exc))
@@ -154,6 +155,7 @@ def _run_named(job: Job, store) -> tuple[RunResult, str | None]:
 
 
 def _run_from_text(job: Job, store) -> tuple[RunResult, str | None]:
+    from qplan.domains.bounds import LoadLimits
     from qplan.domains.load import load_problem
 
     shipped, spec = job.problem, job.spec
@@ -171,7 +173,8 @@ def _run_from_text(job: Job, store) -> tuple[RunResult, str | None]:
         domain, world = shipped.folder, None
         try:
             options = run_options(job, store)
-            problem = load_problem(problem_file, domain_file, options.world)
+            # The run's --deadline bounds its grounding too, in whatever process it runs.
+            problem = load_problem(problem_file, domain_file, options.world, LoadLimits(deadline_s=options.deadline_s))
             problem = replace(problem, key=shipped.key, optimal_length=shipped.optimal_length)
             domain, world = problem.domain_name, problem.backend
             result, trace = run_planner(problem, spec.planner, options)
