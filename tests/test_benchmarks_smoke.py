@@ -1,0 +1,97 @@
+"""Every benchmark script, run at its smoke size, still runs and still prints its figures.
+
+The scripts run as child processes, each in a temporary folder of its own (working directory,
+TMPDIR, QPLAN_HOME and figures file), so they can run side by side under pytest-xdist. A
+script that raises, prints a traceback, or records no figure fails its test: a refactor that
+breaks a benchmark breaks `make test`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / "benchmarks"
+SHARED = ROOT.parent / "shared"
+TOOLS = {"common.py", "run_all.py", "compare.py"}  # not benchmarks themselves; tested below
+SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if p.name not in TOOLS)
+# These start a Ray head node (10-30 s on 2 cores), so they run in their own slow test.
+RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"]}
+LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
+# Scripts whose input is the paper's data in ../shared (absent from a bare clone).
+NEEDS_SHARED = {"classical_planbench.py", "paper_boomerang_replay.py", "paper_replay.py", "ray_executor.py"}
+
+
+def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH,
+              timeout: float = 300) -> tuple[str, list[dict]]:
+    if script in NEEDS_SHARED and not (SHARED / "planbench").is_dir():
+        pytest.skip(f"{script} reads ../shared (PlanBench, the paper's runs), absent beside this checkout")
+    figures = tmp_path / "figures.jsonl"
+    (tmp_path / "tmp").mkdir()
+    env = {**os.environ, "QPLAN_BENCH_FIGURES": str(figures), "QPLAN_HOME": str(tmp_path / "home"),
+           "TMPDIR": str(tmp_path / "tmp"), "PYTHONPATH": os.pathsep.join([str(ROOT), str(BENCH)])}
+    done = subprocess.run([sys.executable, str(folder / script), "--smoke", *extra], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+    assert done.returncode == 0, f"{script} --smoke exited {done.returncode}:\n{done.stderr[-3000:]}"
+    assert "Traceback" not in done.stderr, done.stderr[-3000:]
+    rows = [json.loads(line) for line in figures.read_text().splitlines()] if figures.exists() else []
+    skipped = [r["skipped"] for r in rows if "skipped" in r]
+    assert not skipped, f"{script} skipped: {skipped}"
+    assert rows, f"{script} --smoke recorded no figure; it printed:\n{done.stdout[-2000:]}"
+    return done.stdout, rows
+
+
+def check_figures(stdout: str, rows: list[dict]) -> None:
+    for row in rows:
+        assert f"figure {row['name']} = " in stdout, row
+        assert math.isfinite(row["value"]) and row["unit"], row
+        if row["ratio"] is not None:
+            assert row["compared_with"] and math.isfinite(row["ratio"]) and row["ratio"] > 0, row
+    names = [r["name"] for r in rows]
+    assert len(names) == len(set(names)), f"a figure recorded twice: {sorted(names)}"
+
+
+@pytest.mark.parametrize("script", [s for s in SCRIPTS if s not in RAY or s in LOCAL_ARGS])
+def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
+    stdout, rows = run_smoke(tmp_path, script, *LOCAL_ARGS.get(script, []))
+    check_figures(stdout, rows)
+    assert all(r["smoke"] for r in rows)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("script", sorted(RAY))
+def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
+    pytest.importorskip("ray", reason="the ray extra is not installed")
+    stdout, rows = run_smoke(tmp_path, script, *RAY[script])
+    check_figures(stdout, rows)
+
+
+def test_every_script_takes_smoke_and_uses_the_shared_module():
+    for script in SCRIPTS:
+        text = (BENCH / script).read_text()
+        assert "from common import" in text and "options(" in text, f"{script} bypasses benchmarks/common.py"
+        assert "record(" in text, f"{script} records no figure"
+
+
+def test_a_script_that_raises_fails_its_smoke_run(tmp_path):
+    probe = tmp_path / "probe"
+    probe.mkdir()
+    (probe / "broken.py").write_text("from common import options, record\noptions(None)\n"
+                                     "raise AttributeError('gone')\n")
+    with pytest.raises(AssertionError, match="AttributeError: gone"):
+        run_smoke(tmp_path, "broken.py", folder=probe)
+
+
+def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path):
+    probe = tmp_path / "probe"
+    probe.mkdir()
+    (probe / "quiet.py").write_text("from common import options\noptions(None)\nprint('42 per second')\n")
+    with pytest.raises(AssertionError, match="recorded no figure"):
+        run_smoke(tmp_path, "quiet.py", folder=probe)
