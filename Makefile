@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test demo bench lint clean
+.PHONY: install test demo bench bench-smoke bench-all lint clean
 
 install: $(STAMP)
 
@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	  || echo "make install: could not install chromium; the HTML-in-a-browser tests will skip" >&2
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray]'
+	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray,bench]'
 	touch $(STAMP)
 
 test: install
@@ -46,19 +46,23 @@ demo: install
 	@echo "results, traces, figures, explored graphs and report.html in $(DEMO_OUT)/; replay a run with"
 	@echo "  $(BIN)/qplan replay $(DEMO_OUT)/local/traces/<file>.json --rerun"
 
-bench: install
-	cd benchmarks && ../$(BIN)/python help_time.py
-	cd benchmarks && ../$(BIN)/python oracle_overhead.py
-	cd benchmarks && ../$(BIN)/python llm_client.py
-	cd benchmarks && ../$(BIN)/python bench_throughput.py
-	cd benchmarks && ../$(BIN)/python report_scale.py
-	cd benchmarks && ../$(BIN)/python cooking_sim.py
-	cd benchmarks && ../$(BIN)/python paper_boomerang_replay.py
-	cd benchmarks && ../$(BIN)/python paper_replay.py
-	cd benchmarks && ../$(BIN)/python classical_planbench.py
-	cd benchmarks && ../$(BIN)/python sas_world.py
-	cd benchmarks && ../$(BIN)/python readme_local_example.py --demo
-	cd benchmarks && ../$(BIN)/python ray_executor.py
+# Every benchmark in one table: bench-out/benchmarks.json and benchmarks.md (docs/benchmarks.md).
+# SMOKE=1 (or bench-smoke): every script at its smoke size, a few minutes; bench-all: the long ones
+# (600-problem Ray and Fast Downward comparisons, the IPC collection, make demo) at full size too.
+# The peers compared against (pyperplan, pymimir) are the bench extra.
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): pyproject.toml | install
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	touch $(BENCH_STAMP)
+
+bench: install $(BENCH_STAMP)
+	$(BIN)/python benchmarks/run_all.py $(if $(SMOKE),--smoke) --out bench-out
+
+bench-smoke: install $(BENCH_STAMP)
+	$(BIN)/python benchmarks/run_all.py --smoke --out bench-out
+
+bench-all: install $(BENCH_STAMP)
+	$(BIN)/python benchmarks/run_all.py --all --out bench-out
 
 lint: install
 	$(BIN)/python -m ruff check qplan tests benchmarks

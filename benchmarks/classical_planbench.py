@@ -4,7 +4,7 @@ Prints success (WMQ <= 20) and mean WMQ, uncapped and capped at the budget, besi
 paper's appendix table, and writes the same table to docs/classical-blocksworld.md.
 WMQ is evaluated states - 1 (see docs/classical.md).
 
-    python benchmarks/classical_planbench.py [--jobs 2] [--limit N]
+    python benchmarks/classical_planbench.py [--jobs 2] [--limit N] [--smoke]
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import argparse
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from common import ROOT, planbench_blocksworld
+from common import ROOT, options, planbench_blocksworld, record, size
 
 from qplan.core.fastdownward import run_fd
 
@@ -29,12 +29,14 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--limit", type=int, default=None, help="only the first N problems")
-    args = parser.parse_args()
-    problems = planbench_blocksworld()[: args.limit]
+    args = options(__doc__, parser)
+    limit = size(args.limit, 2)
+    configs = size(PAPER, {k: PAPER[k] for k in (("gbfs", "lmcut"), ("astar", "ff"))})
+    problems = planbench_blocksworld()[:limit]
     domain = problems[0].parents[1] / "domain.pddl"
     rows = []
     started = time.perf_counter()
-    for (search, heuristic), (paper_success, paper_wmq) in PAPER.items():
+    for (search, heuristic), (paper_success, paper_wmq) in configs.items():
         def solve(path, search=search, heuristic=heuristic):
             result = run_fd(domain, path, search, heuristic)
             assert result.solved, path
@@ -50,9 +52,15 @@ def main() -> None:
         name = f"{search}-{heuristic}"
         print(f"{name:<13} success {success:.3f} (paper {paper_success:.3f})  "
               f"mean WMQ {mean:6.2f} (paper {paper_wmq:6.2f})  capped {capped:5.2f}", flush=True)
+        what = f"{len(problems)} PlanBench Blocksworld problems, budget {BUDGET}"
+        record(f"classical.{name}.success", success, "share", compared_with="paper", baseline=paper_success,
+               note=what)
+        record(f"classical.{name}.mean_wmq", mean, "WMQ", compared_with="paper", baseline=paper_wmq, note=what)
     elapsed = time.perf_counter() - started
-    print(f"{len(problems)} problems x {len(PAPER)} configs in {elapsed:.0f} s")
-    if args.limit is None:
+    print(f"{len(problems)} problems x {len(configs)} configs in {elapsed:.0f} s")
+    record("classical.fd_runs_per_s", len(problems) * len(configs) / elapsed, "/s",
+           note=f"Fast Downward runs, --jobs {args.jobs}")
+    if limit is None:
         write_doc(rows, len(problems), elapsed)
 
 

@@ -30,6 +30,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
 FIGURES_ENV = "QPLAN_BENCH_FIGURES"
+# Units whose larger value is the better one (rates, counts of successes); smaller is better otherwise.
+HIGHER_IS_BETTER = {"/s", "share", "runs", "domains"}
 
 SMOKE = False  # set by options(): the script runs at its smoke size
 
@@ -63,6 +65,7 @@ def record(name: str, value: float, unit: str, compared_with: str | None = None,
         raise ValueError(f"figure {name}: {value} is not a number")
     figure = {"name": name, "value": value, "unit": unit, "compared_with": compared_with,
               "baseline": baseline, "ratio": ratio, "note": note,
+              "better": "higher" if unit in HIGHER_IS_BETTER else "lower",
               "script": Path(sys.argv[0]).name, "smoke": SMOKE}
     versus = ""
     if compared_with:

@@ -5,21 +5,24 @@ point DOWNWARD_BENCHMARKS at it, or pass its path). For every domain of the coll
 STRIPS suites (optimal_strips + satisficing_strips) and ADL suites (optimal_adl +
 satisficing_adl), the smallest problem is loaded with ``--world auto`` and, for comparison,
 with pddlgym alone; a load counts when the world lists the valid actions of the initial
-state. Refusals are printed with their one-line reason.
+state. Refusals are printed with their one-line reason. ``--smoke`` runs the same code over a
+small collection laid out from the shipped domains (one suite, each domain's first problem).
 
-    python benchmarks/ipc_load.py [PATH_TO_DOWNWARD_BENCHMARKS]
+    python benchmarks/ipc_load.py [PATH_TO_DOWNWARD_BENCHMARKS] [--smoke]
 """
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import os
-import sys
+import shutil
+import tempfile
 import time
 from collections import Counter
 from pathlib import Path
 
-from common import ROOT
+from common import ROOT, options, record, skip
 
 from qplan.core.errors import QplanError
 from qplan.domains.load import load_problem
@@ -31,12 +34,28 @@ CANDIDATES = [os.environ.get("DOWNWARD_BENCHMARKS", ""), str(ROOT.parent / "down
               "/tmp/downward-benchmarks", "/tmp/dwb"]
 
 
-def collection() -> Path | None:
-    for raw in ([sys.argv[1]] if len(sys.argv) > 1 else []) + CANDIDATES:
+def collection(given: str | None) -> Path:
+    for raw in ([given] if given else []) + CANDIDATES:
         if raw and (Path(raw) / "suites.py").is_file():
             return Path(raw)
-    print("skipped: no copy of aibasel/downward-benchmarks found (set DOWNWARD_BENCHMARKS)")
-    return None
+    skip("no copy of aibasel/downward-benchmarks found (set DOWNWARD_BENCHMARKS)")
+
+
+def shipped_collection() -> Path:
+    """The shipped PDDL domains laid out as the collection is: domain/domain.pddl + problems, suites.py."""
+    root = Path(tempfile.mkdtemp(prefix="qplan-ipc-smoke-"))
+    names = []
+    for folder in sorted((ROOT / "domains").iterdir()):
+        if (folder / "domain.pddl").is_file():
+            (root / folder.name).mkdir()
+            shutil.copyfile(folder / "domain.pddl", root / folder.name / "domain.pddl")
+            shutil.copyfile(folder / "problems" / "p001.pddl", root / folder.name / "p001.pddl")
+            names.append(folder.name)
+    (root / "suites.py").write_text(f"def suite_optimal_strips():\n    return {names!r}\n\n\n"
+                                    "def suite_satisficing_strips():\n    return []\n\n\n"
+                                    "def suite_optimal_adl():\n    return []\n\n\n"
+                                    "def suite_satisficing_adl():\n    return []\n")
+    return root
 
 
 def suites(root: Path) -> dict[str, list[str]]:
@@ -70,10 +89,13 @@ def try_load(domain: Path, problem: Path, world: str) -> str | None:
 
 
 def main() -> None:
-    root = collection()
-    if root is None:
-        return
+    parser = argparse.ArgumentParser(description="IPC domains that load as a world model")
+    parser.add_argument("collection", nargs="?", help="a copy of aibasel/downward-benchmarks")
+    args = options(__doc__, parser)
+    root = shipped_collection() if args.smoke else collection(args.collection)
     for suite, names in suites(root).items():
+        if not names:
+            continue
         counts: Counter[str] = Counter()
         backends: Counter[str] = Counter()
         started = time.perf_counter()
@@ -96,6 +118,8 @@ def main() -> None:
         print(f"{suite}: {counts['auto']}/{total} domains load with --world auto "
               f"({backends['pddlgym']} through pddlgym, {backends['sas']} through the translator); "
               f"pddlgym alone loads {counts['pddlgym']}/{total}  [{time.perf_counter() - started:.0f} s]")
+        record(f"ipc_load.{suite}.domains_loaded", counts["auto"], "domains", compared_with="pddlgym alone",
+               baseline=counts["pddlgym"], note=f"of {total}, --world auto, smallest problem per domain")
 
 
 if __name__ == "__main__":

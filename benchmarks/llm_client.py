@@ -1,24 +1,24 @@
 """Client overhead per call without a model (fake model), cache hit latency, and throughput
 of concurrent calls with simulated latency under a concurrency limit of 8.
 
-    python benchmarks/llm_client.py
+    python benchmarks/llm_client.py [--smoke]
 """
 
 from __future__ import annotations
 
-import os
 import statistics
-import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-os.environ["QPLAN_HOME"] = tempfile.mkdtemp(prefix="qplan-bench-")
+from common import fresh_home, options, record, size
+
+fresh_home()  # before qplan.llm reads QPLAN_HOME
 
 from qplan.llm import client as client_module  # noqa: E402
 from qplan.llm.client import LLMClient, LLMSettings  # noqa: E402
 from qplan.llm.fake import scripted  # noqa: E402
 
-CALLS = 300
+CALLS = 300  # replaced by the smoke size in main()
 
 
 def per_call_ms(cache: str) -> float:
@@ -61,11 +61,22 @@ def throughput(calls: int = 48, latency_s: float = 0.5, limit: int = 8) -> tuple
 
 
 def main() -> None:
-    print(f"client overhead per call, cache off: {per_call_ms('off'):.2f} ms (median of {CALLS}; goal < 5 ms)")
-    print(f"client overhead per call, cache on (miss + write): {per_call_ms('on'):.2f} ms")
-    print(f"cache hit latency: {hit_ms():.2f} ms")
-    rate, elapsed = throughput()
-    print(f"48 calls of 0.5 s under a limit of 8: {elapsed:.2f} s, {rate:.1f} calls/s (ideal 3.0 s, 16 calls/s)")
+    global CALLS
+    options(__doc__)
+    CALLS = size(300, 20)
+    goal = 5.0
+    off = per_call_ms("off")
+    record("llm_client.overhead_cache_off", off, "ms", compared_with="goal 5 ms", ratio=off / goal,
+           note=f"median of {CALLS} calls, fake model")
+    on = per_call_ms("on")
+    record("llm_client.overhead_cache_on", on, "ms", compared_with="cache off", baseline=off,
+           note="miss + write")
+    record("llm_client.cache_hit", hit_ms(), "ms", note=f"median of {CALLS}")
+    calls, latency, limit = size(48, 8), size(0.5, 0.05), 8
+    rate, elapsed = throughput(calls, latency, limit)
+    ideal = calls / min(calls, limit) * latency
+    record("llm_client.concurrent_calls", rate, "/s", compared_with="latency-bound ideal",
+           baseline=calls / ideal, note=f"{calls} calls of {latency} s under a limit of {limit}: {elapsed:.2f} s")
 
 
 if __name__ == "__main__":

@@ -1,15 +1,16 @@
 """Replay the paper's recorded GPT-4-turbo Boomerang responses through qplan and print the
-aggregate beside the paper's recorded results tables.
+aggregate beside the paper's recorded results tables; the replay rate (recorded runs per
+second) is the figure.
 
-    python benchmarks/paper_boomerang_replay.py
+    python benchmarks/paper_boomerang_replay.py [--smoke]
 """
 
 from __future__ import annotations
 
 import csv
-import sys
+import time
 
-from common import SHARED
+from common import SHARED, fresh_home, options, record, size, skip
 
 from qplan.bench.replay.paper_runs import replay_transcripts
 
@@ -32,14 +33,13 @@ def summary(rows):
 
 
 def main() -> None:
-    import os
-    import tempfile
-
+    options(__doc__)
+    limit = size(None, 4)
     # The replayed calls go to a throwaway cache and log, not the user's own ~/.local/share/qplan.
-    os.environ["QPLAN_HOME"] = tempfile.mkdtemp(prefix="qplan-paper-replay-")
+    fresh_home()
     transcripts = SHARED / "paper_runs" / "boomerang_blocksworld_transcripts.jsonl"
     if not transcripts.is_file():
-        sys.exit(f"skipped: {transcripts} is absent")
+        skip(f"{transcripts} is absent")
     print("Recorded results tables (../shared/paper_runs):")
     by_method: dict[str, list] = {}
     for method, run, records in recorded_tables():
@@ -53,7 +53,9 @@ def main() -> None:
     print()
     base = SHARED / "planbench" / "blocksworld"
     for mode in ("paper", "tolerant"):
-        replayed = replay_transcripts(transcripts, base, parse=mode)
+        started = time.perf_counter()
+        replayed = replay_transcripts(transcripts, base, parse=mode, limit=limit)
+        elapsed = time.perf_counter() - started
         match = sum(r.matches for r in replayed)
         ours = sum(r.goal and r.wmq <= BUDGET for r in replayed)
         rec = sum(r.recorded_goal and r.recorded_wmq <= BUDGET for r in replayed)
@@ -61,6 +63,10 @@ def main() -> None:
         rec_mean = sum(r.recorded_wmq for r in replayed) / len(replayed)
         print(f"qplan replay, parse={mode}: outcome (goal and WMQ) matches {match}/{len(replayed)}; "
               f"success@20 {ours}/{len(replayed)} (recorded {rec}); mean WMQ {mean:.2f} (recorded {rec_mean:.2f})")
+        record(f"paper_boomerang.{mode}.replays_per_s", len(replayed) / elapsed, "/s",
+               note=f"{len(replayed)} recorded runs replayed through qplan, parse={mode}")
+        record(f"paper_boomerang.{mode}.outcomes_as_recorded", match, "runs", compared_with="recorded runs",
+               baseline=len(replayed), note="goal and WMQ as in the paper's transcripts")
         for r in replayed:
             if not r.matches:
                 print(f"    {r.problem}: recorded goal={r.recorded_goal} wmq={r.recorded_wmq}; "

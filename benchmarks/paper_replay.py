@@ -5,14 +5,15 @@ the profile with that one option set back to qplan's default.
 
     python benchmarks/paper_replay.py            # tables and option effects
     python benchmarks/paper_replay.py --quick    # tables only
+    python benchmarks/paper_replay.py --smoke    # tables of the first few runs of two methods
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
 
-from common import SHARED
+from common import SHARED, options, record, size, skip
 
 from qplan.bench.replay.paper_runs import replay_transcripts
 from qplan.planners import registry
@@ -36,20 +37,26 @@ def line(label: str, rows, recorded: bool = False) -> str:
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
+    parser = argparse.ArgumentParser(description="the paper's recorded runs replayed through qplan")
+    parser.add_argument("--quick", action="store_true", help="tables only, not each paper option's effect")
+    args = options(__doc__, parser)
+    quick = args.quick or size(False, True)
+    limit = size(None, 2)
     base = SHARED / "planbench" / "blocksworld"
     if not base.is_dir():
-        sys.exit(f"skipped: {base} is absent")
-    for planner, stem in FILES.items():
+        skip(f"{base} is absent")
+    for planner, stem in size(FILES, {k: FILES[k] for k in ("boomerang", "toi-dfs")}).items():
         transcripts = SHARED / "paper_runs" / f"{stem}_blocksworld_transcripts.jsonl"
         if not transcripts.is_file():
             print(f"skipped {planner}: {transcripts} is absent")
             continue
         started = time.perf_counter()
-        paper = replay_transcripts(transcripts, base, planner=planner, options={"profile": "paper"})
+        paper = replay_transcripts(transcripts, base, planner=planner, options={"profile": "paper"}, limit=limit)
+        replay_s = time.perf_counter() - started
         sorted_order = replay_transcripts(transcripts, base, planner=planner, options={"profile": "paper"},
-                                          action_order="sorted")
-        default = replay_transcripts(transcripts, base, planner=planner, options={}, action_order="sorted")
+                                          action_order="sorted", limit=limit)
+        default = replay_transcripts(transcripts, base, planner=planner, options={}, action_order="sorted",
+                                     limit=limit)
         print(f"\n{planner}: {len(paper)} recorded problems ({transcripts.name})\n")
         print("| run | goal and WMQ as recorded | everything as recorded | goal reached | success@20 | mean WMQ |")
         print("|---|---|---|---|---|---|")
@@ -58,8 +65,14 @@ def main() -> None:
         print(line("profile=paper, sorted order", sorted_order))
         print(line("default profile", default))
         if planner != "boomerang":
-            llm = replay_transcripts(transcripts, base, planner=planner, options={"profile": "paper", "render": "llm"})
+            llm = replay_transcripts(transcripts, base, planner=planner, options={"profile": "paper", "render": "llm"},
+                                     limit=limit)
             print(line("profile=paper, recorded order, --render llm", llm))
+        record(f"paper_replay.{planner}.as_recorded", sum(r.matches for r in paper), "runs",
+               compared_with="recorded runs", baseline=len(paper),
+               note="profile=paper, recorded order: goal and WMQ as recorded")
+        record(f"paper_replay.{planner}.replays_per_s", len(paper) / replay_s, "/s",
+               note="profile=paper, recorded order")
         for label, rows in (("sorted order", sorted_order), ("default profile", default)):
             for r in rows:
                 if not r.matches:

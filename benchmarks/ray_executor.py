@@ -9,7 +9,7 @@ plus the time from a run's end to its result reaching the driver.
 The cluster (`ray start --head --block` on 127.0.0.1, 2 CPUs, no dashboard) is started here
 and stopped at the end; starting it is not counted, connecting to it is.
 
-    python benchmarks/ray_executor.py [--limit N]
+    python benchmarks/ray_executor.py [--limit N] [--smoke]
 """
 
 from __future__ import annotations
@@ -19,39 +19,18 @@ import json
 import os
 import shutil
 import statistics
-import sys
 import tempfile
-import time
-from contextlib import contextmanager
 from pathlib import Path
 
-from common import ROOT, planbench_blocksworld
+from common import options, planbench_blocksworld, ray_cluster, record, run_bench, run_timings, runs_done, size
 
 PLANNER = "classical:gbfs-lmcut"
 GOAL = 1.3
 
 
-@contextmanager
-def local_cluster(cpus: int = 2):
-    sys.path.insert(0, str(ROOT))  # the head node helper is the Ray tests' own
-    from tests.ray_head import HeadFailed, head_node
-
-    try:
-        with head_node(cpus=cpus, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
-            os.environ["RAY_AUTH_TOKEN"] = head.token
-            yield head.address
-    except HeadFailed as exc:
-        sys.exit(str(exc))
-
-
-def bench(problems: list[Path], out: Path, **options):
-    from qplan.bench.runner import Bench, BenchConfig
-
-    config = BenchConfig(problems=[str(p) for p in problems], planners=[PLANNER], out=out, **options)
-    started = time.perf_counter()
-    outcome = Bench(config).run()
-    wall = time.perf_counter() - started
-    assert outcome.tally.done == len(problems) and not outcome.infra_errors, outcome
+def bench(problems: list[Path], out: Path, **config):
+    wall, outcome = run_bench(problems, [PLANNER], out, **config)
+    assert runs_done(outcome) == len(problems) and not outcome.infra_errors, outcome
     return wall, outcome
 
 
@@ -79,23 +58,24 @@ def overheads(timings: list[dict]) -> tuple[float, float, float, float]:
     back = [t["received"] - t["ended"] for t in timings]
     run = [t["ended"] - t["started"] for t in timings]
     startup = min(t["started"] for t in timings) - min(t["submitted"] for t in timings)
-    return statistics.median(dispatch), statistics.median(back), statistics.median(run), startup
+    # A bench too small for any worker to run twice has no dispatch gap to measure.
+    return (statistics.median(dispatch) if dispatch else 0.0), statistics.median(back), statistics.median(run), startup
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--limit", type=int, default=None, help="only the first N problems")
-    args = parser.parse_args()
-    problems = planbench_blocksworld()[: args.limit]
+    args = options(__doc__, parser)
+    problems = planbench_blocksworld()[: size(args.limit, 10)]
     work = Path(tempfile.mkdtemp(prefix="qplan-ray-bench-"))
     os.environ["QPLAN_HOME"] = str(work / "home")
     try:
         local_wall, _ = bench(problems, work / "local", executor="local", jobs=2)
         print(f"local --jobs 2: {len(problems)} runs of {PLANNER} in {local_wall:.1f} s", flush=True)
-        with local_cluster(cpus=2) as address:
+        with ray_cluster(cpus=2) as address:
             ray_wall, outcome = bench(problems, work / "ray", executor="ray", ray_address=address, jobs=0)
         same = comparable(work / "local" / "results.jsonl") == comparable(work / "ray" / "results.jsonl")
-        dispatch, back, run, startup = overheads(outcome.timings)
+        dispatch, back, run, startup = overheads(run_timings(outcome))
         ratio = ray_wall / local_wall
         print(f"ray (local 2-CPU cluster): {ray_wall:.1f} s; ratio ray/local {ratio:.2f} "
               f"({'within' if ratio <= GOAL else 'over'} the {GOAL}x goal); same results: {'yes' if same else 'NO'}")
@@ -103,6 +83,14 @@ def main() -> None:
               f"{dispatch * 1000:.1f} ms from a free worker to the next run starting + {back * 1000:.1f} ms from "
               f"a run's end to its result at the driver; a run itself takes {run * 1000:.0f} ms on the worker; "
               f"the first run started {startup:.1f} s after the first submission (worker start-up)")
+        what = f"{len(problems)} PlanBench Blocksworld runs of {PLANNER}, 2 CPUs"
+        record("ray.classical.wall", ray_wall, "s", compared_with="--executor local --jobs 2", baseline=local_wall,
+               note=f"{what}; same results: {'yes' if same else 'NO'}")
+        record("ray.classical.scheduling_per_task", (dispatch + back) * 1000, "ms",
+               compared_with="a run on the worker", baseline=run * 1000,
+               note=f"{dispatch * 1000:.1f} ms dispatch + {back * 1000:.1f} ms back, medians")
+        record("ray.classical.first_run_startup", startup, "s", note="first submission to first run start")
+        assert same, "Ray gave other results than the local executor"
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -1,6 +1,6 @@
-"""Report time on 10,000 results, and memory while reading results.jsonl.
+"""Report time and memory on 50,000 results, and memory while streaming results.jsonl.
 
-    python benchmarks/report_scale.py
+    python benchmarks/report_scale.py [--smoke]
 """
 
 from __future__ import annotations
@@ -11,13 +11,13 @@ import time
 import tracemalloc
 from pathlib import Path
 
+from common import options, record, size
+
 from qplan.bench.report.metrics import table
 from qplan.bench.report.tables import markdown
-from qplan.bench.results import iter_results
-from qplan.bench.results import load_results
+from qplan.bench.results import iter_results, load_results
 from qplan.core.records import RunResult
 
-COUNT = 10_000
 
 
 def synthetic(rng: random.Random, index: int) -> RunResult:
@@ -33,16 +33,18 @@ def synthetic(rng: random.Random, index: int) -> RunResult:
 
 
 def main() -> None:
+    options(__doc__)
+    count = size(50_000, 500)
     rng = random.Random(0)
     folder = Path(tempfile.mkdtemp(prefix="qplan-report-"))
     path = folder / "results.jsonl"
     with path.open("w") as handle:
-        for index in range(COUNT):
+        for index in range(count):
             handle.write(synthetic(rng, index).model_dump_json() + "\n")
     size_mb = path.stat().st_size / 1e6
 
     tracemalloc.start()
-    count = sum(1 for _ in iter_results(path))
+    streamed = sum(1 for _ in iter_results(path))
     _, stream_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
 
@@ -54,9 +56,13 @@ def main() -> None:
     elapsed = time.perf_counter() - started
     _, loaded_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    print(f"{count} results ({size_mb:.1f} MB): streaming read peak {stream_peak / 1e6:.2f} MB")
-    print(f"report (read all + table + markdown, {len(rows)} rows): {elapsed:.2f} s, peak {loaded_peak / 1e6:.1f} MB")
-    assert text
+    assert text and streamed == count
+    what = f"{count} results, {size_mb:.1f} MB"
+    record("report.time", elapsed, "s", note=f"read all + table + markdown; {what}")
+    record("report.peak_memory", loaded_peak / 1e6, "MB", compared_with="results file size", baseline=size_mb,
+           note=f"tracemalloc peak; {what}")
+    record("report.streaming_read_peak", stream_peak / 1e6, "MB", compared_with="results file size",
+           baseline=size_mb, note=what)
 
 
 if __name__ == "__main__":

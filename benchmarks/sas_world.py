@@ -5,7 +5,7 @@ shipped Blocksworld, Logistics and Gripper problems, in one run; the figure is t
 their rates. Translation time per problem (the translator run in a child process, plus
 reading its output) is reported beside it.
 
-    python benchmarks/sas_world.py
+    python benchmarks/sas_world.py [--smoke]
 """
 
 from __future__ import annotations
@@ -14,24 +14,22 @@ import random
 import statistics
 import time
 
-from common import ROOT
+from common import ROOT, options, record, size
 
 from qplan.domains.pddl.world import PDDLWorld
 from qplan.domains.sas.world import SASWorld
 
 DOMAINS = ("blocksworld", "logistics", "gripper")
-PROBLEMS = [f"p{i:03d}.pddl" for i in (10, 40, 70, 100)]
-STEPS = 500
 
 
-def walk(gym: PDDLWorld, sas: SASWorld, seed: int) -> list[tuple[object, object, str]]:
+def walk(gym: PDDLWorld, sas: SASWorld, seed: int, steps: int) -> list[tuple[object, object, str]]:
     rng = random.Random(seed)
     g, s = gym.initial_state(), sas.initial_state()
     pairs = []
-    for _ in range(STEPS):
+    for _ in range(steps):
         action = rng.choice(gym.valid_actions(g))
         pairs.append((g, s, action))
-        g, s = gym.successor_without_pddlgym(g, action), sas.step(s, action)
+        g, s = gym.step(g, action), sas.step(s, action)
     return pairs
 
 
@@ -48,25 +46,32 @@ def rate(runs) -> float:
 
 
 def main() -> None:
+    options(__doc__)
+    problems = [f"p{i:03d}.pddl" for i in size((10, 40, 70, 100), (10,))]
+    steps = size(500, 40)
     print(f"{'domain':12} {'pddlgym tr/s':>13} {'sas tr/s':>10} {'ratio':>7} {'translate s/problem':>20}")
     ratios = []
     for domain in DOMAINS:
         folder = ROOT / "domains" / domain
         gym_pairs, sas_pairs, translate = [], [], []
-        for seed, name in enumerate(PROBLEMS):
+        for seed, name in enumerate(problems):
             gym = PDDLWorld.from_files(folder / "domain.pddl", folder / "problems" / name)
             sas = SASWorld.from_files(folder / "domain.pddl", folder / "problems" / name)
             translate.append(sas.translate_s)
-            pairs = walk(gym, sas, seed)
-            gym.step(*pairs[0][0::2])  # pddlgym parses its files on the first transition
+            pairs = walk(gym, sas, seed, steps)
             gym_pairs.append((gym, [(g, a) for g, _, a in pairs]))
             sas_pairs.append((sas, [(s, a) for _, s, a in pairs]))
         gym_rate, sas_rate = rate(gym_pairs), rate(sas_pairs)
         ratios.append(sas_rate / gym_rate)
         print(f"{domain:12} {gym_rate:13.0f} {sas_rate:10.0f} {sas_rate / gym_rate:6.1f}x "
               f"{statistics.mean(translate):10.3f} (max {max(translate):.3f})")
+        what = f"{len(problems)} problems x {steps} pairs"
+        record(f"sas_world.{domain}.transitions_per_s", sas_rate, "/s", compared_with="pddlgym world",
+               baseline=gym_rate, note=what)
+        record(f"sas_world.{domain}.translate_s", statistics.mean(translate), "s",
+               note=f"mean per problem, max {max(translate):.2f} s")
     print(f"SAS+ world / pddlgym world transitions per second: {statistics.mean(ratios):.1f}x on average "
-          f"({len(PROBLEMS)} problems x {STEPS} transitions per domain)")
+          f"({len(problems)} problems x {steps} transitions per domain)")
 
 
 if __name__ == "__main__":

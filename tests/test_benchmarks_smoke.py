@@ -58,11 +58,26 @@ def check_figures(stdout: str, rows: list[dict]) -> None:
     assert len(names) == len(set(names)), f"a figure recorded twice: {sorted(names)}"
 
 
+# Figures a script must record even at smoke size: the peers' (installed by the bench extra, which
+# make install includes) are the point of world_peers.py.
+REQUIRED = {
+    "world_peers.py": [f"world.{g}.{w}.successors_per_s" for g in ("shipped", "ipc")
+                       for w in ("sas", "pddlgym", "pyperplan", "mimir_grounded", "mimir_lifted", "fast_downward")],
+    "help_time.py": ["startup.qplan_help", "startup.import_qplan"],
+    "report_scale.py": ["report.time", "report.peak_memory"],
+    "bench_overhead.py": ["bench_overhead.local_jobs1.per_run", "bench_overhead.local_jobs2.per_run"],
+    "classical_overhead.py": ["classical.qplan_solve.wall"],
+    "paper_boomerang_replay.py": ["paper_boomerang.paper.replays_per_s"],
+}
+
+
 @pytest.mark.parametrize("script", [s for s in SCRIPTS if s not in RAY or s in LOCAL_ARGS])
 def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
     stdout, rows = run_smoke(tmp_path, script, *LOCAL_ARGS.get(script, []))
     check_figures(stdout, rows)
     assert all(r["smoke"] for r in rows)
+    missing = set(REQUIRED.get(script, [])) - {r["name"] for r in rows}
+    assert not missing, f"{script} did not record {sorted(missing)}:\n{stdout[-3000:]}"
 
 
 @pytest.mark.slow
@@ -71,6 +86,52 @@ def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, scrip
     pytest.importorskip("ray", reason="the ray extra is not installed")
     stdout, rows = run_smoke(tmp_path, script, *RAY[script])
     check_figures(stdout, rows)
+
+
+def test_every_script_is_in_the_driver_list():
+    listed = {line.split('"')[1] for line in (BENCH / "run_all.py").read_text().splitlines()
+              if line.strip().startswith('("') and '.py"' in line}
+    assert set(SCRIPTS) == listed
+
+
+def test_the_driver_writes_one_table_and_compare_prints_each_change(tmp_path):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(BENCH)]), "TMPDIR": str(tmp_path)}
+    for out in ("a", "b"):
+        done = subprocess.run([sys.executable, str(BENCH / "run_all.py"), "--smoke", "--only", "help_time.py",
+                               "--out", str(tmp_path / out)], env=env, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stdout + done.stderr
+    report = json.loads((tmp_path / "a" / "benchmarks.json").read_text())
+    assert report["machine"]["cores"] == os.cpu_count() and len(report["machine"]["load_after"]) == 3
+    assert report["versions"]["python"] and report["commit"]
+    assert [s["status"] for s in report["scripts"]] == ["ok"]
+    names = [f["name"] for f in report["figures"]]
+    assert "startup.qplan_help" in names
+    table = (tmp_path / "a" / "benchmarks.md").read_text()
+    assert "| `startup.qplan_help` |" in table and "load average" in table
+    done = subprocess.run([sys.executable, str(BENCH / "compare.py"), str(tmp_path / "a" / "benchmarks.json"),
+                           str(tmp_path / "b" / "benchmarks.json")], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    lines = {line.split()[0]: line for line in done.stdout.splitlines() if line.startswith("startup.")}
+    assert set(lines) == {n for n in names}
+    assert "%" in lines["startup.qplan_help"]
+
+
+def test_the_driver_fails_when_a_script_fails(tmp_path):
+    probe = tmp_path / "bench"
+    probe.mkdir()
+    for name in ("run_all.py", "common.py"):
+        (probe / name).write_text((BENCH / name).read_text())
+    # The driver's own list names every script; here each is a copy that raises, as a broken one would.
+    for script in SCRIPTS:
+        (probe / script).write_text("from common import options\noptions(None)\nraise AttributeError('gone')\n")
+    (probe / "compare.py").write_text("")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(probe)]), "TMPDIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, str(probe / "run_all.py"), "--smoke", "--only", "help_time.py",
+                           "--out", str(tmp_path / "out")], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1 and "failed: help_time.py" in done.stdout, done.stdout + done.stderr
+    assert "AttributeError: gone" in (tmp_path / "out" / "logs" / "help_time.log").read_text()
+    report = json.loads((tmp_path / "out" / "benchmarks.json").read_text())
+    assert report["scripts"][0]["status"] == "failed"
 
 
 def test_every_script_takes_smoke_and_uses_the_shared_module():
