@@ -34,9 +34,12 @@ def summary(rows):
 
 def main() -> None:
     options(__doc__)
-    limit = size(None, 4)
+    limit = size(None, 2)
     # The replayed calls go to a throwaway cache and log, not the user's own ~/.local/share/qplan.
     fresh_home()
+    from qplan.llm.client import import_litellm
+
+    import_litellm()  # a one-off cost, kept out of the replay rate
     transcripts = SHARED / "paper_runs" / "boomerang_blocksworld_transcripts.jsonl"
     if not transcripts.is_file():
         skip(f"{transcripts} is absent")

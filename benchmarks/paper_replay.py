@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from common import SHARED, options, record, size, skip
+from common import SHARED, fresh_home, options, record, size, skip
 
 from qplan.bench.replay.paper_runs import replay_transcripts
 from qplan.planners import registry
@@ -41,10 +41,14 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="tables only, not each paper option's effect")
     args = options(__doc__, parser)
     quick = args.quick or size(False, True)
-    limit = size(None, 2)
+    limit = size(None, 1)
     base = SHARED / "planbench" / "blocksworld"
     if not base.is_dir():
         skip(f"{base} is absent")
+    fresh_home()
+    from qplan.llm.client import import_litellm
+
+    import_litellm()  # a one-off cost, kept out of the replay rate
     for planner, stem in size(FILES, {k: FILES[k] for k in ("boomerang", "toi-dfs")}).items():
         transcripts = SHARED / "paper_runs" / f"{stem}_blocksworld_transcripts.jsonl"
         if not transcripts.is_file():

@@ -38,7 +38,6 @@ SCRIPTS: list[tuple[str, list[str] | None, list[str] | None, list[str] | None]] 
     ("sas_world.py", [], [], []),
     ("classical_overhead.py", [], [], []),
     ("llm_client.py", [], [], []),
-    ("bench_throughput.py", [], [], []),
     ("bench_overhead.py", ["--executor", "ray"], ["--executor", "ray"], ["--executor", "ray"]),
     ("report_scale.py", [], [], []),
     ("paper_boomerang_replay.py", [], [], []),

@@ -65,7 +65,8 @@ REQUIRED = {
                        for w in ("sas", "pddlgym", "pyperplan", "mimir_grounded", "mimir_lifted", "fast_downward")],
     "help_time.py": ["startup.qplan_help", "startup.import_qplan"],
     "report_scale.py": ["report.time", "report.peak_memory"],
-    "bench_overhead.py": ["bench_overhead.local_jobs1.per_run", "bench_overhead.local_jobs2.per_run"],
+    "bench_overhead.py": ["bench_overhead.local_jobs1.per_run", "bench_overhead.local_jobs2.per_run",
+                          "bench_throughput.jobs4"],
     "classical_overhead.py": ["classical.qplan_solve.wall"],
     "paper_boomerang_replay.py": ["paper_boomerang.paper.replays_per_s"],
 }
