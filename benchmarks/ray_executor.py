@@ -22,7 +22,16 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from common import options, planbench_blocksworld, ray_cluster, record, run_bench, run_timings, runs_done, size
+from common import (
+    options,
+    planbench_blocksworld,
+    ray_cluster,
+    record,
+    run_bench,
+    run_timings,
+    runs_done,
+    size,
+)
 
 PLANNER = "classical:gbfs-lmcut"
 GOAL = 1.3

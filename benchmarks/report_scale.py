@@ -19,7 +19,6 @@ from qplan.bench.results import iter_results, load_results
 from qplan.core.records import RunResult
 
 
-
 def synthetic(rng: random.Random, index: int) -> RunResult:
     planner = rng.choice(["boomerang", "toi-dfs", "react", "classical"])
     success = rng.random() < 0.6
