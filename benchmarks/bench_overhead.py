@@ -33,6 +33,7 @@ from common import (
 
 fresh_home()
 
+from qplan.bench.results import iter_results  # noqa: E402
 from qplan.llm import client  # noqa: E402
 from qplan.llm.fake import scripted  # noqa: E402
 
@@ -51,6 +52,8 @@ def per_run_ms(folder: Path, out: Path, seeds: int, **config) -> tuple[float, in
                               seeds=list(range(seeds)), **config)
     done = runs_done(outcome)
     assert done and not outcome.infra_errors, outcome
+    unanswered = [r.error for r in iter_results(out / "results.jsonl") if r.llm_calls == 0 or "fake model" in (r.error or "")]
+    assert not unanswered, f"runs the scripted model did not answer: {unanswered[:3]}"
     return wall / done * 1000, done
 
 

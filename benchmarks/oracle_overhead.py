@@ -39,17 +39,21 @@ def main() -> None:
         bridge = world._gym
         gym_inputs = [(bridge.to_state(s), bridge.action(world._by_text[a])) for s, a in work]
 
-        started = time.perf_counter()
-        for gym_state, gym_action in gym_inputs:
-            bridge.core.get_successor_state(gym_state, gym_action, bridge.domain, raise_error_on_invalid_action=True)
-        raw = time.perf_counter() - started
-
         oracle = BudgetedOracle(world, budget=None)
-        started = time.perf_counter()
-        for state, action in work:
-            oracle._memory.clear()  # every query is a fresh transition, as in the raw loop
-            oracle.query(state, action)
-        through = time.perf_counter() - started
+        raw = through = float("inf")
+        # The fastest of a few alternating passes: the first pass warms pddlgym's own caches for
+        # both loops, and a shared machine slows some passes down.
+        for _ in range(size(3, 1)):
+            started = time.perf_counter()
+            for gym_state, gym_action in gym_inputs:
+                bridge.core.get_successor_state(gym_state, gym_action, bridge.domain,
+                                                raise_error_on_invalid_action=True)
+            raw = min(raw, time.perf_counter() - started)
+            started = time.perf_counter()
+            for state, action in work:
+                oracle._memory.clear()  # every query is a fresh transition, as in the raw loop
+                oracle.query(state, action)
+            through = min(through, time.perf_counter() - started)
         added_ms = (through - raw) / queries * 1000
         print(f"{domain:<12} {queries / raw:>14.0f} {queries / through:>10.0f} {added_ms:>13.3f} ms")
         record(f"oracle.{domain}.transitions_per_s", queries / through, "/s", compared_with="raw pddlgym",
