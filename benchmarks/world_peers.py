@@ -228,9 +228,14 @@ def _fd_once(domain: Path, problem: Path, limit_s: int) -> tuple[int, float]:
                               cwd=work, capture_output=True, text=True, timeout=limit_s + 120)
     generated = re.findall(r"Generated (\d+) state", done.stdout)
     total = re.findall(r"Total time: ([\d.]+)s", done.stdout)
-    if not generated or not total:
+    if generated and total:
+        return int(generated[-1]), float(total[-1])
+    # Stopped at the time limit, it prints no statistics: its last progress line gives the states
+    # evaluated by then (fewer than generated, so this understates its rate).
+    progress = re.findall(r"\[t=([\d.]+)s[^\]]*\] f = \d+, (\d+) evaluated", done.stdout)
+    if not progress:
         raise RuntimeError(f"no search statistics in Fast Downward's log (exit {done.returncode})")
-    return int(generated[-1]), float(total[-1])
+    return int(progress[-1][1]), float(progress[-1][0])
 
 
 PEERS = {
