@@ -112,7 +112,7 @@ def markdown(report: dict) -> str:
     peers = ", ".join(f"{k} {v[k]}" for k in PACKAGES if v.get(k))
     lines = [
         f"# Benchmarks ({report['tier']})", "",
-        f"Measured {report['date']} at commit `{report['commit'][:10]}`{' (uncommitted changes)' if report['dirty'] else ''}"
+        f"Started {report['date']} at commit `{report['commit'][:10]}`{' (uncommitted changes)' if report['dirty'] else ''}"
         f" on {m['cores']} cores ({m['cpu'] or m['platform']}); load average {m['load_before'][0]:.2f} before, "
         f"{m['load_after'][0]:.2f} after; {report['seconds']:.0f} s in all.", "",
         f"Python {v['python']}, qplan {v.get('qplan')}; {peers}.", "",
@@ -149,6 +149,9 @@ def main() -> None:
     logs = args.out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     load_before = os.getloadavg()
+    # The commit and date of the code that runs: taken before, as files may change during a long run.
+    date, commit = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"), git("rev-parse", "HEAD")
+    dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
     started = time.perf_counter()
     scripts, figures = [], []
     for script, smoke_args, bench_args, all_args in SCRIPTS:
@@ -162,9 +165,8 @@ def main() -> None:
         scripts.append(entry)
         figures += found
     report = {
-        "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
-        "tier": "smoke" if args.smoke else "all" if args.all else "bench",
-        "commit": git("rev-parse", "HEAD"), "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
+        "date": date, "tier": "smoke" if args.smoke else "all" if args.all else "bench",
+        "commit": commit, "dirty": dirty,
         "seconds": round(time.perf_counter() - started, 1),
         "machine": machine(load_before), "versions": versions(), "scripts": scripts, "figures": figures,
     }
