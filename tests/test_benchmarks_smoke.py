@@ -3,7 +3,8 @@
 The scripts run as child processes, each in a temporary folder of its own (working directory,
 TMPDIR, QPLAN_HOME and figures file), so they can run side by side under pytest-xdist. A
 script that raises, prints a traceback, or records no figure fails its test: a refactor that
-breaks a benchmark breaks `make test`.
+breaks a benchmark breaks `make test`. The script runs are marked slow (each is a child Python
+importing qplan's dependencies) but are part of the normal suite, as every slow test is.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ REQUIRED = {
 }
 
 
+@pytest.mark.slow  # 1-15 s each: a child Python importing qplan, pddlgym or litellm
 @pytest.mark.parametrize("script", [s for s in SCRIPTS if s not in RAY or s in LOCAL_ARGS])
 def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
     stdout, rows = run_smoke(tmp_path, script, *LOCAL_ARGS.get(script, []))
@@ -95,6 +97,7 @@ def test_every_script_is_in_the_driver_list():
     assert set(SCRIPTS) == listed
 
 
+@pytest.mark.slow
 def test_the_driver_writes_one_table_and_compare_prints_each_change(tmp_path):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(BENCH)]), "TMPDIR": str(tmp_path)}
     for out in ("a", "b"):
