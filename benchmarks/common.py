@@ -106,12 +106,6 @@ def fresh_home() -> Path:
     return home
 
 
-def shipped(domain: str, numbers) -> tuple[Path, list[Path]]:
-    """A shipped domain's file and the problems pNNN.pddl of the given numbers."""
-    folder = ROOT / "domains" / domain
-    return folder / "domain.pddl", [folder / "problems" / f"p{i:03d}.pddl" for i in numbers]
-
-
 def planbench_blocksworld() -> list[Path]:
     """PlanBench's 600 Blocksworld problems as the paper uses them (instance-1 of each set left out)."""
     base = SHARED / "planbench" / "blocksworld"
@@ -121,13 +115,6 @@ def planbench_blocksworld() -> list[Path]:
     for folder, last in (("generated_basic", 501), ("generated_basic_3", 101)):
         problems += [base / folder / f"instance-{i}.pddl" for i in range(2, last + 1)]
     return problems
-
-
-def timed(fn, *args, **kwargs):
-    """(result, seconds) of one call."""
-    started = time.perf_counter()
-    result = fn(*args, **kwargs)
-    return result, time.perf_counter() - started
 
 
 # -- driving a bench -----------------------------------------------------------------------
