@@ -22,6 +22,7 @@ from common import (
     SCRIPTED,
     SCRIPTED_RUNTIME_ENV,
     fresh_home,
+    infra_errors,
     options,
     ray_cluster,
     record,
@@ -51,7 +52,7 @@ def per_run_ms(folder: Path, out: Path, seeds: int, **config) -> tuple[float, in
     wall, outcome = run_bench([folder], ["io"], out, model=f"fake/{SCRIPTED}", cache="off",
                               seeds=list(range(seeds)), **config)
     done = runs_done(outcome)
-    assert done and not outcome.infra_errors, outcome
+    assert done and not infra_errors(outcome), outcome
     unanswered = [r.error for r in iter_results(out / "results.jsonl") if r.llm_calls == 0 or "fake model" in (r.error or "")]
     assert not unanswered, f"runs the scripted model did not answer: {unanswered[:3]}"
     return wall / done * 1000, done

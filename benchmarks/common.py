@@ -138,6 +138,11 @@ def runs_done(outcome) -> int:
     return outcome.tally.done
 
 
+def infra_errors(outcome) -> int:
+    """How many runs ended in an infrastructure error (a worker lost, a crash outside the planner)."""
+    return outcome.infra_errors + outcome.infrastructure_errors
+
+
 def run_timings(outcome) -> list[dict]:
     """Per-run time stamps (submitted, started, ended, received, host, pid) the Ray executor brings back."""
     return list(outcome.timings)

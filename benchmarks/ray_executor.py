@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 from common import (
+    infra_errors,
     options,
     planbench_blocksworld,
     ray_cluster,
@@ -39,7 +40,7 @@ GOAL = 1.3
 
 def bench(problems: list[Path], out: Path, **config):
     wall, outcome = run_bench(problems, [PLANNER], out, **config)
-    assert runs_done(outcome) == len(problems) and not outcome.infra_errors, outcome
+    assert runs_done(outcome) == len(problems) and not infra_errors(outcome), outcome
     return wall, outcome
 
 
