@@ -31,7 +31,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import ROOT  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import ROOT, options, record  # noqa: E402
+
 from tests.bench_helpers import problem_folder  # noqa: E402
 from tests.fault_server import FaultServer  # noqa: E402
 from tests.integrity_helpers import (  # noqa: E402
@@ -427,9 +429,8 @@ CASES = [
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--smoke", action="store_true", help="only the quick cases")
     parser.add_argument("-k", dest="pattern", default="", help="only cases whose name holds this")
-    args = parser.parse_args()
+    args = options(__doc__, parser)
     chosen = [c for c in CASES if (c.smoke or not args.smoke) and args.pattern in c.name]
     results = {"pass": 0, "fail": 0, "skip": 0}
     started = time.monotonic()
@@ -459,6 +460,8 @@ def main() -> int:
             print(f"     kept {work} for a look", flush=True)
     print(f"{len(chosen)} cases: {results['pass']} passed, {results['fail']} failed, {results['skip']} skipped "
           f"in {time.monotonic() - started:.0f} s")
+    record("fault cases kept their guarantee", results["pass"], "cases", "cases run",
+           ratio=results["pass"] / max(1, len(chosen) - results["skip"]), note=f"{results['fail']} failed")
     return 1 if results["fail"] else 0
 
 

@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import ROOT
+from common import ROOT, options, record
 
 sys.path.insert(0, str(ROOT))
 from tests.bench_helpers import problem_folder  # noqa: E402
@@ -29,10 +29,9 @@ def main() -> int:
     parser.add_argument("--sigint", type=int, default=20, help="Ctrl-C trials")
     parser.add_argument("--stops", type=int, default=3, help="cluster-stop trials")
     parser.add_argument("--seed", type=int, default=7)
-    parser.add_argument("--smoke", action="store_true", help="one trial of each")
-    args = parser.parse_args()
-    if args.smoke:
-        args.sigint, args.stops = 1, 1
+    args = options(__doc__, parser)
+    if args.smoke:  # one Ctrl-C; stopping clusters is the e2e test's (tests/e2e/test_ray_faults.py)
+        args.sigint, args.stops = 1, 0
     rng = random.Random(args.seed)
     passed = failed = 0
     started = time.perf_counter()
@@ -54,6 +53,8 @@ def main() -> int:
                                     passed, failed)
     print(f"ray faults: {time.perf_counter() - started:.0f} s")
     print(f"{passed} passed, {failed} failed")
+    record("Ray fault trials kept their guarantee", passed, "cases", "trials run",
+           ratio=passed / max(1, passed + failed), note=f"{args.sigint} Ctrl-C, {args.stops} cluster stops")
     return 1 if failed else 0
 
 

@@ -12,14 +12,13 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import sys
 import time
 from pathlib import Path
 
-from common import ROOT
+from common import ROOT, options, record, size
 
 sys.path.insert(0, str(ROOT))  # the serve-world helper is the tests' own
 from qplan.api import solve_with_trace  # noqa: E402
@@ -53,6 +52,10 @@ def throughput(problems: list[Path]) -> None:
               f"{added:>15.2f} {statistics.median(lat) * 1000:>14.2f} {lat[int(0.95 * (len(lat) - 1))] * 1000:>7.2f}")
     print(f"{'all':<16} {int(total_wmq):>6} {total_wmq / total_local:>15.0f} {total_wmq / total_served:>11.0f} "
           f"{(total_served - total_local) / total_wmq * 1000:>15.2f}")
+    record("served world queries per second", total_wmq / total_served, "/s", "the same world in-process",
+           baseline=total_wmq / total_local)
+    record("served world added latency per query", (total_served - total_local) / total_wmq * 1000, "ms",
+           note="loopback HTTP, bfs")
 
 
 def costly_world(problem: Path) -> None:
@@ -74,16 +77,17 @@ def costly_world(problem: Path) -> None:
                   f"{result.world_s / result.wall_s:>12.1%}")
     bfs, boomerang = rows["bfs"], rows["boomerang"]
     print(f"Boomerang: {bfs.wmq / boomerang.wmq:.1f}x fewer WMQ, {bfs.wall_s / boomerang.wall_s:.1f}x less wall time")
+    record("Boomerang wall time, 50 ms queries", boomerang.wall_s, "s", "bfs on the same served world",
+           baseline=bfs.wall_s, note=f"WMQ {boomerang.wmq} vs {bfs.wmq}")
+    record("bfs world_s share, 50 ms queries", bfs.world_s / bfs.wall_s, "share")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--smoke", action="store_true", help="one small problem each part, in seconds")
-    args = parser.parse_args()
-    names = ["p001.pddl"] if args.smoke else ["p001.pddl", "p002.pddl", "p005.pddl", "p010.pddl"]
+    options(__doc__)
+    names = size(["p001.pddl", "p002.pddl", "p005.pddl", "p010.pddl"], ["p001.pddl"])
     started = time.perf_counter()
     throughput([DOMAIN / "problems" / n for n in names])
-    costly_world(DOMAIN / "problems" / ("p001.pddl" if args.smoke else "p002.pddl"))
+    costly_world(DOMAIN / "problems" / size("p002.pddl", "p001.pddl"))
     print(f"\n(done in {time.perf_counter() - started:.0f} s)")
 
 
