@@ -15,6 +15,9 @@ $(STAMP): pyproject.toml
 	  || echo "make install: could not install graphviz (dot); graphs are written as .dot files only" >&2
 	command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
 	  || echo "make install: could not install chromium; the HTML-in-a-browser tests will skip" >&2
+	@# bubblewrap jails the code AutoToS's models write (qplan/sandbox; docs/autotos.md).
+	command -v bwrap >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq bubblewrap) \
+	  || echo "make install: could not install bubblewrap (bwrap); the autotos and tos planners will refuse to run" >&2
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	CMAKE_ARGS="-DGGML_NATIVE=OFF" $(BIN)/python -m pip install --quiet -e '.[test,dev,local,graphs,ray]'

@@ -16,9 +16,10 @@ ALLOWED = {
     "data": set(),
     "llm": {"core"},
     "domains": {"core", "data"},
-    "planners": {"core", "llm"},
-    "bench": {"core", "data", "domains", "llm", "planners"},
-    "cli": {"core", "data", "domains", "llm", "planners", "bench"},
+    "sandbox": {"core"},
+    "planners": {"core", "llm", "sandbox"},
+    "bench": {"core", "data", "domains", "llm", "planners", "sandbox"},
+    "cli": {"core", "data", "domains", "llm", "planners", "bench", "sandbox"},
 }
 
 

@@ -44,6 +44,14 @@ def replay(
     every problem through the planner with the recorded replies and compare with the recorded
     outcomes (goal, WMQ, nodes, plan); exit 1 when one differs.
     """
+    if trace_file.suffix == ".txt":
+        from qplan.bench.replay.autotos import looks_like_autotos_log
+
+        if looks_like_autotos_log(trace_file):
+            from qplan.cli.replay_autotos import replay_autotos
+
+            replay_autotos(trace_file, problems, json_out)
+            return
     if trace_file.suffix == ".jsonl" and _is_transcripts(trace_file):
         from qplan.cli.replay_runs import replay_recorded
 

@@ -106,6 +106,7 @@ class BudgetedOracle:
         self.wmq = 0
         self.invalid_queries = 0
         self.repeated_queries = 0
+        self.goal_checks = 0  # goal tests asked through check_goal (charged; NoteEvents in the trace)
         self._memory: dict[tuple[Hashable, str], Hashable] = {}
         self._valid: dict[Hashable, frozenset[str]] = {}
         self._state_ids: dict[Hashable, int] = {}
@@ -155,6 +156,22 @@ class BudgetedOracle:
         self._record(event)
 
     # -- charged operations ------------------------------------------------
+    def check_goal(self, state: Hashable) -> bool:
+        """The goal test asked as a question to the world (AutoToS's unit tests and plan
+        checks ask it so): one WMQ, charged once per state under ``unique``, every time
+        under ``strict``. ``is_goal`` stays free for the planners that use it as a filter."""
+        seen = ("goal?", state) in self._memory
+        if seen:
+            self.repeated_queries += 1
+        charged = not seen or self.policy == "strict"
+        if charged:
+            self._charge()
+        answer = self._world.is_goal(state)
+        self._memory[("goal?", state)] = answer
+        self.goal_checks += 1
+        self.note("goal check", state_id=self.state_id(state), goal=answer, charged=charged, wmq_after=self.wmq)
+        return answer
+
     def query(self, state: Hashable, action: str) -> Answer:
         """Ask the world model what ``action`` does in ``state``.
 

@@ -103,6 +103,11 @@ PLANNERS: dict[str, PlannerSpec] = {
                    "I/O with step-by-step state tracking", variant="io-cot"),
     "io-cot-p": _llm("io-cot-p", "io", "InputOutput", "non-interactive",
                      "I/O+CoT with reworded actions and the goal repeated after every step", variant="io-cot-p"),
+    "autotos": _llm("autotos", "autotos", "AutoToSPlanner", "code",
+                    "the model writes a successor function and a goal test in Python; unit tests against the "
+                    "world feed failures back; then search over its code (sandboxed)"),
+    "tos": _llm("tos", "autotos", "ThoughtOfSearch", "code",
+                "Thought of Search: one reply per function, no tests, then search over the model's code"),
     "classical": _classical("gbfs", "lmcut", name="classical"),
     "classical:astar-lmcut": _classical("astar", "lmcut"),
     "classical:astar-ff": _classical("astar", "ff"),

@@ -1,0 +1,448 @@
+"""Replaying a recorded AutoToS run (IBM/AutoToS's clean logs) and comparing it with qplan's.
+
+A log holds every prompt (``AutoToS prompt:``), every reply (``Model response:``) and the
+status lines AutoToS wrote (``System message:``), ending with the outcome or the stop. The
+replay sends the recorded replies, in order, through qplan's own AutoToS loop: qplan cuts the
+code out, runs it in the sandbox, runs AutoToS's unit tests with the true answers asked of
+qplan's Blocksworld world through budgeted oracles, searches every instance and checks each
+plan in the world. Then it compares every feedback prompt and status line, and the outcome.
+
+The unit-test states and goals, the instances and their optimal lengths are AutoToS's own
+files, read from ``../shared/autotos/src`` (or the tree the log sits in) at run time.
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import json
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from qplan.core.errors import InputFileError, QplanError, UsageError
+from qplan.core.oracle import BudgetedOracle
+from qplan.domains.load import load_problem
+from qplan.planners import autotos_text as say
+from qplan.planners.autotos_domains import (
+    blocks_facts,
+    blocks_plan,
+    blocks_state,
+    blocks_validate,
+    fix_blocks,
+)
+from qplan.planners.autotos_loop import (
+    AutoToS,
+    CompletenessCase,
+    EvalCase,
+    GoalCase,
+    Judged,
+    SearchCase,
+    Suite,
+)
+from qplan.sandbox.jail import Sandbox
+from qplan.sandbox.search import state_key
+
+MARKERS = ("AutoToS prompt:", "Model response:", "System message:")
+_SYSTEM_LINE = re.compile(
+    r"^(Goal Soundness Test Passed|Goal Iteration \d+ - Goal Soundness Test|Soundness test|Completeness test|"
+    r"Successor States Soundness Test Passed|Successor Completeness Test Passed|Successor Iteration \d+.*|"
+    r"Maximum .*Process stopped\.|Evaluating the final outcome|(Total )?Success: \d+, failure: \d+.*|"
+    r"Failed to validate the plan for problem .*|Plan not optimal: .*|File: .*)$")
+
+
+def looks_like_autotos_log(path: Path) -> bool:
+    """A text file that starts like an AutoToS log (the detector ``qplan replay`` asks)."""
+    if path.suffix != ".txt" or not path.is_file():
+        return False
+    try:
+        head = path.read_text(errors="replace")[:200]
+    except OSError:
+        return False
+    return "AutoToS prompt:" in head
+
+
+@dataclass
+class Log:
+    path: Path
+    domain: str  # "blocks" or "sokoban"
+    complex_validation: bool
+    replies: list[str]
+    prompts: list[str]  # every logged prompt, the two first ones included
+    system: list[str]  # every status line, in order
+    events: list[tuple[str, str]]  # (prompt|system, text) in order, replies left out
+
+
+def read_log(path: Path) -> Log:
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputFileError(f"cannot read {path}: {exc}") from exc
+    sections: list[tuple[str, list[str]]] = []
+    for line in text.split("\n"):
+        if line in MARKERS:
+            sections.append((line, []))
+        elif sections:
+            sections[-1][1].append(line)
+    if not sections:
+        raise InputFileError(f"{path} is not an AutoToS log (no 'AutoToS prompt:' line)")
+    replies, prompts, system, events = [], [], [], []
+    for marker, lines in sections:
+        if marker == "Model response:":
+            trailing = []
+            while lines and (not lines[-1].strip() or _SYSTEM_LINE.match(lines[-1])):
+                if lines[-1].strip():
+                    trailing.insert(0, lines[-1])
+                lines = lines[:-1]
+            replies.append("\n".join(lines))
+            for line in trailing:
+                system.append(line)
+                events.append(("system", line))
+        elif marker == "AutoToS prompt:":
+            body = "\n".join(lines)  # the logger's own newline ends the last line
+            prompts.append(body)
+            events.append(("prompt", body))
+        else:
+            for line in lines:
+                if line.strip():
+                    system.append(line)
+                    events.append(("system", line))
+    first = prompts[0] if prompts else ""
+    domain = "sokoban" if "Sokoban" in first else "blocks" if "blocks" in first else ""
+    if not domain:
+        raise UsageError(f"{path}: cannot tell the domain from the first prompt (Blocksworld or Sokoban)")
+    folder = path.parent.name
+    if folder.endswith("-val_logs"):
+        complex_validation = True
+    elif folder.endswith("-noval_logs"):
+        complex_validation = False
+    else:
+        raise UsageError(f"{path}: the folder must be named <model>-val_logs or <model>-noval_logs "
+                         "(it says whether the run used AutoToS's complex validation)")
+    return Log(path=path, domain=domain, complex_validation=complex_validation, replies=replies,
+               prompts=prompts, system=system, events=events)
+
+
+def reference_tree(log: Path) -> Path:
+    """AutoToS's source tree with the unit tests: above the log, else ../shared beside the repo."""
+    for folder in log.resolve().parents:
+        if (folder / "blocksworld" / "blocks_successors.jsonl").is_file():
+            return folder
+    here = Path(__file__).resolve().parents[3]
+    for base in (Path.cwd(), here):
+        candidate = base.parent / "shared" / "autotos" / "src"
+        if (candidate / "blocksworld" / "blocks_successors.jsonl").is_file():
+            return candidate
+    raise InputFileError("AutoToS's unit tests were not found (looked above the log and in ../shared/autotos/src)")
+
+
+# -- reading AutoToS's instances in file order --------------------------------------------
+def _section(text: str, start: str, end: str | None) -> str:
+    first = text.find(start) + len(start)
+    return text[first:text.find(end, first)].strip() if end else text[first:].strip()
+
+
+def blocks_problem(path: Path) -> tuple[dict, dict]:
+    """Init and goal dictionaries with facts in the order the file lists them (the order the
+    model's code sees, which decides the order of its successors)."""
+    text = path.read_text()
+    goal_text = _section(text, "(:goal", None)[:-1].strip()
+    if goal_text.startswith("(and"):
+        goal_text = goal_text[4:-1].strip()
+
+    def facts(section: str) -> list[str]:
+        return [f"({line.strip().strip('()')})" for line in section.splitlines() if line.strip().strip("()")]
+
+    init = blocks_state(facts(_section(text, "(:init", "(:goal")))
+    goal = blocks_state(facts(goal_text))
+    del goal["arm-empty"], goal["holding"]
+    return init, goal
+
+
+# -- the true world ------------------------------------------------------------------------
+class BlocksWorlds:
+    """Qplan's Blocksworld world for any dictionary state: one budgeted oracle per question
+    set, their WMQ added up."""
+
+    def __init__(self, domain: Path, scratch: Path):
+        self.domain = domain
+        self.scratch = scratch
+        self.oracles: list[BudgetedOracle] = []
+        self._count = 0
+        self._plans: dict[Path, BudgetedOracle] = {}
+
+    @property
+    def wmq(self) -> int:
+        return sum(o.wmq for o in self.oracles)
+
+    def _oracle(self, state: dict, goal: dict | None) -> BudgetedOracle:
+        blocks = sorted({b for b in state["clear"] + state["on-table"] for b in [b]}
+                        | {b for pair in state["on"] for b in pair}
+                        | ({state["holding"]} if state.get("holding") else set()))
+        goal_facts = blocks_facts(goal) if goal else blocks_facts(state)[:1]
+        text = (f"(define (problem q{self._count}) (:domain blocksworld-4ops) (:objects {' '.join(blocks)})\n"
+                f"(:init {' '.join(blocks_facts(state))})\n(:goal (and {' '.join(goal_facts)})))\n")
+        self._count += 1
+        path = self.scratch / f"q{self._count}.pddl"
+        path.write_text(text)
+        oracle = BudgetedOracle(load_problem(path, self.domain).world, budget=None)
+        self.oracles.append(oracle)
+        return oracle
+
+    def successors(self, state: dict) -> list[dict]:
+        oracle = self._oracle(state, None)
+        start = oracle.initial_state
+        out = []
+        for action in sorted(oracle.valid_actions(start)):
+            answer = oracle.query(start, action)
+            out.append(blocks_state(oracle.view.state_facts(answer.next_state)))
+        return out
+
+    def is_goal(self, state: dict, goal: dict) -> bool:
+        oracle = self._oracle(state, goal)
+        return oracle.check_goal(oracle.initial_state)
+
+    def plan_reaches_goal(self, problem: Path, actions: list[str]) -> bool:
+        oracle = BudgetedOracle(load_problem(problem, self.domain).world, budget=None)
+        self.oracles.append(oracle)
+        rollout = oracle.rollout(actions)
+        return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
+
+
+def _same_states(a: list[dict], b: list[dict]) -> bool:
+    return sorted(state_key(s) for s in a) == sorted(state_key(s) for s in b)
+
+
+class BlocksSuite(Suite):
+    """AutoToS's Blocksworld unit tests, with every true answer asked of qplan's world."""
+
+    successor_prompt = say.BLOCKSWORLD_SUCCESSOR
+    goal_prompt = say.BLOCKSWORLD_GOAL
+    search_timeout_s = 2.0
+
+    def __init__(self, tree: Path, worlds: BlocksWorlds, instances: Path | None = None):
+        self.tree = tree / "blocksworld"
+        self.instances = instances
+        self.worlds = worlds
+        self.disagreements: list[str] = []
+
+    def _json(self, name: str) -> list:
+        return json.loads((self.tree / name).read_text())
+
+    def _instance(self, relative: str) -> Path:
+        relative = relative.strip()
+        if self.instances is not None:
+            return self.instances / Path(relative).name
+        return self.tree / relative
+
+    def _rows(self, name: str) -> list[tuple[str, int]]:
+        with open(self.tree / name, newline="") as handle:
+            return [(row[0], int(row[1])) for row in csv.reader(handle) if row]
+
+    def goal_cases(self):
+        for name, expected in (("blocks_goals.jsonl", True), ("blocks_non_goals.jsonl", False)):
+            for line in self._json(name):
+                state, goal = fix_blocks(line["state"]), fix_blocks(line["goal"])
+                yield GoalCase(state=state, args=[goal], label=self._label(state, goal, expected),
+                               wrap=lambda feedback, rest: feedback + f"Goal: {rest[0]}\n")
+
+    def _label(self, state: dict, goal: dict, expected: bool):
+        def ask() -> bool:
+            truth = self.worlds.is_goal(state, goal)
+            if truth != expected:
+                self.disagreements.append(f"the world says goal={truth} for a state AutoToS lists as "
+                                          f"{'a goal' if expected else 'not a goal'}: {state} / {goal}")
+            return truth
+        return ask
+
+    def soundness_cases(self):
+        for relative, _cost in self._rows("unittests.csv"):
+            init, goal = blocks_problem(self._instance(relative))
+            yield SearchCase(start=init, successor_args=[], goal_args=[goal])
+
+    def completeness_cases(self):
+        for line in self._json("blocks_successors.jsonl"):
+            state = fix_blocks(line["state"])
+            listed = [fix_blocks(s) for s in line["successors"]]
+            yield CompletenessCase(state=state, args=[], truth=self._truth(state, listed))
+
+    def _truth(self, state: dict, listed: list[dict]):
+        def ask() -> list[dict]:
+            world = self.worlds.successors(state)
+            if _same_states(world, listed):
+                return listed  # the same states, in the order and list layout AutoToS prints them
+            self.disagreements.append(f"the world's successors of {state} differ from AutoToS's list")
+            return world
+        return ask
+
+    def validate(self, parent, child):
+        return blocks_validate(parent, child)
+
+    def eval_cases(self):
+        for relative, cost in self._rows("solutions.csv"):
+            path = self._instance(relative)
+            init, goal = blocks_problem(path)
+            yield EvalCase(name=relative.strip(), start=init, successor_args=[], goal_args=[goal], optimal=cost)
+
+    def judge(self, case: EvalCase, path: list | None) -> Judged:
+        if path is None:
+            return Judged(False)
+        plan = blocks_plan(path)
+        if None in plan:
+            return Judged(False)
+        if not self.worlds.plan_reaches_goal(self._instance(case.name), plan):
+            return Judged(False, [f"Failed to validate the plan for problem {case.name}", str(plan)], plan)
+        if case.optimal == len(path) - 1:
+            return Judged(True, plan=plan)
+        return Judged(False, [f"Plan not optimal: {len(path) - 1}, optimal cost: {case.optimal}", str(plan)], plan)
+
+
+# -- the replay ----------------------------------------------------------------------------
+@dataclass
+class Replayed:
+    log: Log
+    events: list[tuple[str, str]]
+    stop: str | None
+    success: int
+    failure: int
+    expansions: int
+    generated: int
+    wmq: int
+    llm_calls: int
+    replies_left: int
+    differences: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    prompt_words: int = 0
+    reply_words: int = 0
+    instances: int = 0
+    identity: str = "sorted"
+
+    @property
+    def reproduced(self) -> bool:
+        return not self.differences
+
+    def summary(self) -> dict:
+        return {"log": str(self.log.path), "domain": self.log.domain, "complex_validation": self.log.complex_validation,
+                "reproduced": self.reproduced, "stop": self.stop, "success": self.success, "failure": self.failure,
+                "expansions": self.expansions, "generated": self.generated, "wmq": self.wmq,
+                "llm_calls": self.llm_calls, "instances": self.instances, "prompt_words": self.prompt_words,
+                "reply_words": self.reply_words, "state_identity": self.identity,
+                "differences": len(self.differences)}
+
+
+class OutOfReplies(QplanError):
+    """qplan asked for more replies than the log holds."""
+
+
+def _words(text: str) -> int:
+    return len(text.split())
+
+
+def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None) -> Replayed:
+    """Replay one AutoToS log and compare it with what qplan does.
+
+    AutoToS's code has compared states in two ways: its first recorded runs by their text,
+    later ones with list values sorted. The replay uses the later rule and, when the recorded
+    outcome differs, the earlier one; it says which one reproduced the log.
+    """
+    log = read_log(Path(path))
+    if log.domain != "blocks":
+        raise UsageError(f"{path}: replaying AutoToS's {log.domain} runs is not supported yet (Blocksworld is)")
+    instances = Path(problems) if problems else None
+    if instances is not None and not instances.is_dir():
+        raise InputFileError(f"--problems {instances} is not a folder")
+    own = sandbox is None
+    box = sandbox or Sandbox()
+    try:
+        replayed = _replay_once(log, instances, box, "sorted")
+        if not replayed.reproduced and replayed.stop is None:
+            earlier = _replay_once(log, instances, box, "plain")
+            if earlier.reproduced:
+                earlier.notes.append("reproduced with AutoToS's earlier state identity (a state's text, lists "
+                                     "unsorted); the later one (lists sorted) gives "
+                                     f"{replayed.expansions} expansions, {replayed.generated} generated")
+                return earlier
+        return replayed
+    finally:
+        if own:
+            box.close()
+
+
+def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) -> Replayed:
+    tree = reference_tree(log.path)
+    replies = list(log.replies)
+    conversation: list[str] = [say.SYSTEM]
+    counts = {"prompt": 0, "reply": 0}
+
+    def ask(prompt: str) -> str:
+        if not replies:
+            raise OutOfReplies("the log has no more model replies")
+        conversation.append(prompt)
+        counts["prompt"] += sum(_words(m) for m in conversation)  # each call sends the whole conversation
+        reply = replies.pop(0)
+        conversation.append(reply)
+        counts["reply"] += _words(reply)
+        return reply
+
+    with tempfile.TemporaryDirectory(prefix="qplan-autotos-") as scratch:
+        worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
+        suite = BlocksSuite(tree, worlds, instances)
+        suite.identity = identity
+        loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation)
+        try:
+            result = loop.run()
+            stop = result.stop
+        except OutOfReplies as exc:
+            result, stop = None, f"(replay) {exc}"
+        replayed = Replayed(
+            log=log, events=[e for e in loop.events if e[0] != "response"], stop=stop,
+            success=result.success if result else 0, failure=result.failure if result else 0,
+            expansions=result.expansions if result else 0, generated=result.generated if result else 0,
+            wmq=worlds.wmq, llm_calls=loop.calls, replies_left=len(replies), notes=list(suite.disagreements),
+            prompt_words=counts["prompt"], reply_words=counts["reply"],
+            instances=len(result.judged) if result else 0, identity=identity)
+    replayed.differences = compare(log, replayed)
+    return replayed
+
+
+def _same_initial(recorded: str, ours: str) -> bool:
+    return recorded.split() == ours.split()
+
+
+def compare(log: Log, replayed: Replayed) -> list[str]:
+    """Every way qplan's run differs from the recorded one (empty when it is reproduced)."""
+    out = []
+    ours = replayed.events
+    recorded = list(log.events)
+    # The two first prompts are AutoToS's fixed texts; the recorded runs indent one of them
+    # differently, so they are compared word by word.
+    for index in range(min(2, len(ours), len(recorded))):
+        (kind_a, a), (kind_b, b) = recorded[index], ours[index]
+        if kind_a == kind_b == "prompt" and _same_initial(a, b):
+            ours[index] = recorded[index]
+    if replayed.replies_left:
+        out.append(f"{replayed.replies_left} recorded replies were never asked for")
+    if ours != recorded:
+        a = [f"{k}: {t}" for k, t in recorded]
+        b = [f"{k}: {t}" for k, t in ours]
+        diff = list(difflib.unified_diff(a, b, "recorded", "qplan", n=1, lineterm=""))
+        out.append("the prompts and status lines differ:\n" + "\n".join(diff[:60]))
+    return out
+
+
+def render(replayed: Replayed) -> list[str]:
+    s = replayed
+    lines = [f"{s.log.path}: AutoToS on {s.log.domain}, "
+             f"{'complex validation' if s.log.complex_validation else 'no complex validation'}",
+             f"  {s.llm_calls} model calls replayed; "
+             + (f"stopped: {s.stop}" if s.stop else
+                f"{s.instances} instances: success {s.success}, failure {s.failure}, expansions {s.expansions}, "
+                f"generated {s.generated}"),
+             f"  WMQ {s.wmq} (true successors, goal labels and plan checks asked of the world)"]
+    for note in s.notes:
+        lines.append(f"  note: {note}")
+    for difference in s.differences:
+        lines.append(f"  DIFFERENT: {difference}")
+    lines.append("  reproduced" if s.reproduced else "  NOT reproduced")
+    return lines

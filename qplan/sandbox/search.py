@@ -1,0 +1,93 @@
+"""Breadth- and depth-first search over a model's own successor and goal functions.
+
+AutoToS's counting, which the recorded runs report: a state popped from the open list is
+skipped when its key was seen; otherwise it is closed, goal-tested, and (when not a goal)
+counted as an expansion; every successor appended to the open list counts as generated.
+
+Stdlib only: the sandbox worker runs this next to the model's code.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Callable
+
+
+def plain_key(state: object) -> str:
+    """The identity AutoToS's first recorded runs used: the state's own text."""
+    return str(state)
+
+
+def state_key(state: object) -> str:
+    """AutoToS's identity of a state: a dict's entries in order, list values sorted;
+    anything else, its members' strings sorted."""
+    if isinstance(state, dict):
+        out = ""
+        for key, value in state.items():
+            if isinstance(value, list):
+                value = sorted(value)
+            out += str(key) + ":" + str(value)
+        return out
+    return " ".join(sorted(str(s) for s in state))
+
+
+class TimedOut(BaseException):
+    """A model function ran past its time limit (a BaseException, so ``except Exception``
+    in the model's code does not swallow it)."""
+
+
+def search(start: object, successors: Callable[[object], object], is_goal: Callable[[object], object],
+           depth_first: bool = False, timeout_s: float | None = None,
+           clock: Callable[[], float] = time.time, key: Callable[[object], str] = state_key) -> dict:
+    """Search from ``start``; returns the path of states (or None), the counts, and the
+    feedback AutoToS gives when a function ran too long."""
+    started = clock()
+    expansions = generated = 0
+    queue: deque[tuple[object, object]] = deque([(start, None)])
+    closed: dict[str, object] = {}
+    feedback = ""
+    while queue:
+        if timeout_s and clock() - started > timeout_s:
+            feedback += ("Timeout occurred during search with the successor function.\n"
+                         "Please provide a different implementation of the successor function.\n"
+                         "Keep the same function signature.\n")
+            break
+        state, parent = queue.pop() if depth_first else queue.popleft()
+        name = key(state)
+        if name in closed:
+            continue
+        closed[name] = parent
+        try:
+            reached = is_goal(state)
+        except TimedOut:
+            feedback += too_long("goal test")
+            break
+        if reached:
+            path = [state]
+            back = parent
+            while back is not None:
+                path.append(back)
+                back = closed[key(back)]
+            return {"path": path[::-1], "expansions": expansions, "generated": generated, "feedback": feedback}
+        expansions += 1
+        try:
+            children = successors(state)
+        except TimedOut:
+            feedback += too_long("successor")
+            break
+        for child in children:
+            queue.append((child, state))
+            generated += 1
+    return {"path": None, "expansions": expansions, "generated": generated, "feedback": feedback}
+
+
+def too_long(which: str) -> str:
+    """AutoToS's message for a function that ran past its time limit."""
+    name = "goal test function" if which == "goal test" else "successor function"
+    return (f"{name[0].upper()}{name[1:]} execution took too long.\n"
+            f"Please provide a different implementation of the {name}.\n"
+            "Keep the same function signature.\n")
+
+
+KEYS = {"sorted": state_key, "plain": plain_key}
