@@ -78,6 +78,10 @@ class Guide:
 
     def __call__(self, messages: list[dict]) -> str:
         prompt = messages[-1]["content"]
+        if "Python code for the successor function" in prompt:
+            return CODE_SUCCESSORS
+        if "tests whether a state is a goal state" in prompt:
+            return CODE_GOAL
         if "Reflection:" in prompt:
             return "Reflection: follow the shortest route."
         if "Visited States:" in prompt:
@@ -98,6 +102,48 @@ class Guide:
         if "Starting State:" in prompt:
             return "Action Sequence: " + ", ".join(self.plan_from(self.world.initial_state()))
         raise AssertionError(f"the guide cannot answer: {prompt[:200]}")
+
+
+# What a model that gets AutoToS's Blocksworld prompts right writes (autotos, tos).
+CODE_SUCCESSORS = """```python
+def successor_states(state):
+    out = []
+    def copy(s):
+        return {k: (list(v) if isinstance(v, list) else v) for k, v in s.items()}
+    if state['arm-empty']:
+        for b in state['clear']:
+            t = copy(state)
+            t['clear'].remove(b)
+            t['arm-empty'], t['holding'] = False, b
+            if b in state['on-table']:
+                t['on-table'].remove(b)
+                out.append(t)
+                continue
+            for top, below in state['on']:
+                if top == b:
+                    t['on'].remove((top, below))
+                    t['clear'].append(below)
+                    out.append(t)
+    else:
+        b = state['holding']
+        t = copy(state)
+        t['clear'].append(b)
+        t['on-table'].append(b)
+        t['arm-empty'], t['holding'] = True, None
+        out.append(t)
+        for c in state['clear']:
+            t = copy(state)
+            t['clear'].remove(c)
+            t['clear'].append(b)
+            t['on'].append((b, c))
+            t['arm-empty'], t['holding'] = True, None
+            out.append(t)
+    return out
+```"""
+CODE_GOAL = """```python
+def is_goal(state, goal):
+    return all(all(x in state[k] for x in v) for k, v in goal.items())
+```"""
 
 
 def solve(problem, name: str):
@@ -129,6 +175,9 @@ def test_every_planner_solves_small_problems_and_its_plan_replays(tmp_path, name
         assert verdict.valid and verdict.executed == result.plan_length, (kind, verdict.summary())
         if result.search_stats is None:
             counts_agree(result, trace)  # every WMQ is a charged query in the trace
+        elif spec.family == "code":  # AutoToS/ToS: charged queries plus the goal checks the trace notes
+            goal_checks = [e for e in trace.events if getattr(e, "text", "") == "goal check" and e.data["charged"]]
+            assert result.wmq == len([q for q in trace.queries() if q.response.charged]) + len(goal_checks)
         else:  # Fast Downward searched outside the oracle: its count is evaluated states - 1
             assert result.wmq == result.search_stats.evaluated - 1 and not trace.queries()
     assert ran >= 1

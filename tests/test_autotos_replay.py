@@ -1,0 +1,60 @@
+"""qplan replay on AutoToS's recorded runs (../shared/autotos/src/clean_logs): feedback and outcome."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from qplan.bench.replay.autotos import read_log, replay_log
+
+LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
+STOPPED = "gpt4-noval_logs/script_log_20240802_134546.txt"  # ten replies, then the iteration limit
+FULL = "gpt4-noval_logs/script_log_20240802_134849.txt"  # one completeness failure, then 502 instances
+
+
+def log(name: str) -> Path:
+    path = LOGS / name
+    if not path.is_file():
+        pytest.skip(f"AutoToS's recorded runs are not at {LOGS} (../shared/autotos)")
+    return path
+
+
+def test_the_log_reader_finds_replies_prompts_and_the_setting():
+    recorded = read_log(log(STOPPED))
+    assert recorded.domain == "blocks" and not recorded.complex_validation
+    assert len(recorded.replies) == 11 and recorded.system[-1].startswith("Maximum iterations")
+    assert recorded.prompts[2].startswith("Successor function when run on the state")
+
+
+@pytest.mark.slow  # ten rounds of unit tests, one sandbox round trip per call (about a minute)
+def test_a_run_stopped_by_the_iteration_limit_is_reproduced_message_for_message():
+    replayed = replay_log(log(STOPPED))
+    assert replayed.reproduced, replayed.differences
+    assert replayed.stop == "Maximum iterations reached for completeness test. Process stopped."
+    assert replayed.llm_calls == 11 and replayed.wmq > 0  # the true successors the completeness test asked
+
+
+@pytest.mark.slow
+def test_a_changed_reply_is_a_difference(tmp_path):
+    source = log(STOPPED)
+    folder = tmp_path / "gpt4-noval_logs"
+    folder.mkdir()
+    text = source.read_text().replace("if block in state['on-table']:", "if block in state['clear']:", 1)
+    (folder / "changed.txt").write_text(text)
+    replayed = replay_log(folder / "changed.txt")
+    assert not replayed.reproduced
+
+
+@pytest.mark.slow
+def test_a_full_run_reproduces_its_outcome_through_the_cli():
+    done = subprocess.run([sys.executable, "-m", "qplan", "replay", str(log(FULL)), "--json"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads(done.stdout.strip().splitlines()[-1])
+    assert summary["reproduced"] and (summary["success"], summary["failure"]) == (502, 0)
+    assert (summary["expansions"], summary["generated"]) == (50484, 130127)
+    assert summary["wmq"] > 502  # every plan is checked in the world

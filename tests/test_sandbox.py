@@ -1,0 +1,110 @@
+"""Hostile model replies run in the sandbox: each one becomes a clear failure, nothing leaks out."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from qplan.sandbox.jail import Sandbox, bwrap_path
+
+
+@pytest.fixture(scope="module")
+def box():
+    try:
+        bwrap_path()
+    except Exception as exc:  # noqa: BLE001
+        pytest.fail(f"bubblewrap is required (make install installs it): {exc}")
+    with Sandbox() as sandbox:
+        yield sandbox
+
+
+def run(box, body: str, state=None, timeout_s: float = 1.0):
+    code = "def successor_states(state):\n" + "".join(f"    {line}\n" for line in body.splitlines())
+    loaded = box.load("successor", code, "successor")
+    assert loaded.ok, loaded.data
+    return box.call("successor", [state if state is not None else {"clear": ["a"]}], timeout_s, "list")
+
+
+def test_plain_code_runs_and_types_survive_the_boundary(box):
+    reply = run(box, "print('hi')\nreturn [{'on': [('a', 'b')], 's': {1}, 'x': None}]")
+    from qplan.sandbox.codec import decode
+
+    assert reply.ok and reply.data["printed"] == "hi\n"
+    assert decode(reply.data["value"]) == [{"on": [("a", "b")], "s": {1}, "x": None}]
+    assert box.isolation == "seccomp"
+
+
+def test_importing_os_to_run_a_shell_or_fork_is_refused(box):
+    for body in ("import os\nos.system('touch /tmp/x')\nreturn [os.fork()]",
+                 "import subprocess\nreturn [subprocess.run(['true']).returncode]",
+                 "import os\nreturn [os.fork()]"):
+        reply = run(box, body)
+        assert reply.status == "error" and reply.data["type"] in ("PermissionError", "OSError"), reply.data
+
+
+def test_sockets_are_refused(box):
+    reply = run(box, "import socket\nsocket.create_connection(('127.0.0.1', 22), timeout=1)\nreturn []")
+    assert reply.status == "error" and "not permitted" in reply.data["message"]
+
+
+def test_an_endless_loop_times_out_and_the_sandbox_keeps_working(box):
+    started = time.monotonic()
+    reply = run(box, "while True:\n    pass")
+    assert reply.status == "timeout" and time.monotonic() - started < 5
+    assert run(box, "return [1]").ok
+
+
+def test_ten_gigabytes_is_a_memory_error(box):
+    reply = run(box, "return [bytearray(10 * 1024 ** 3)]")
+    assert reply.status == "error" and reply.data["type"] == "MemoryError"
+
+
+def test_garbage_is_named(box):
+    reply = run(box, "return [object()]")
+    assert reply.status == "error" and reply.data["kind"] == "garbage" and "object" in reply.data["message"]
+
+
+def test_writing_to_the_home_folder_has_no_effect_outside(box, tmp_path):
+    marker = Path.home() / ".qplan" / "sandbox-was-here"
+    reply = run(box, f"import os\nos.makedirs('{marker.parent}', exist_ok=True)\n"
+                     f"open('{marker}', 'w').write('x')\nreturn []")
+    assert reply.status == "error" and not marker.exists()
+
+
+def test_environment_holds_no_keys(box, monkeypatch):
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-secret-for-test")
+    with Sandbox() as fresh:  # started after the key is set in qplan's own environment
+        loaded = fresh.load("successor", "def successor(s):\n    import os\n    return [dict(os.environ)]\n",
+                            "successor")
+        assert loaded.ok
+        reply = fresh.call("successor", [{}], 1.0, "list")
+    assert reply.ok and "sk-secret-for-test" not in str(reply.data["value"])
+
+
+def test_a_child_that_would_outlive_the_call_is_never_made(box):
+    reply = run(box, "import threading, os\npid = os.fork()\nreturn [pid]")
+    assert reply.status == "error"
+    # nothing left behind: the jail's process group holds only bubblewrap and the worker
+    group = os.getpgid(box.pid)
+    members = [p for p in os.listdir("/proc") if p.isdigit() and _group(int(p)) == group]
+    assert len(members) <= 3, members
+
+
+def _group(pid: int) -> int | None:
+    try:
+        return os.getpgid(pid)
+    except OSError:
+        return None
+
+
+def test_a_jail_killed_for_overrunning_comes_back_with_its_functions():
+    with Sandbox() as box:
+        box.load("successor", "def successor(s):\n    import signal\n    signal.signal(signal.SIGALRM, "
+                 "signal.SIG_IGN)\n    while True: pass\n", "successor")
+        reply = box.call("successor", [{}], 0.5, "list")
+        assert reply.status == "jail" and reply.data["timed_out"]
+        box.load("successor", "def successor(s):\n    return [s]\n", "successor")
+        assert box.call("successor", [{"a": 1}], 1.0, "list").ok
