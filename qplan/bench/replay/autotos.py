@@ -446,3 +446,30 @@ def render(replayed: Replayed) -> list[str]:
         lines.append(f"  DIFFERENT: {difference}")
     lines.append("  reproduced" if s.reproduced else "  NOT reproduced")
     return lines
+
+
+def comparison_row(logs: list[str | Path], sandbox: Sandbox | None = None) -> dict:
+    """AutoToS's row of the recorded-runs comparison: per problem over the replayed logs
+    (success rate, WMQ, LLM calls, conversation words as tokens, expansions), with the
+    per-log figures. A log that stopped before the search counts 502 failed problems."""
+    rows = []
+    own = sandbox is None
+    box = sandbox or Sandbox()
+    try:
+        for path in logs:
+            r = replay_log(path, sandbox=box)
+            problems = r.instances or 502
+            rows.append({**r.summary(), "problems": problems})
+    finally:
+        if own:
+            box.close()
+    problems = sum(row["problems"] for row in rows) or 1
+    return {
+        "planner": "autotos", "runs": len(rows), "problems": problems,
+        "success": round(sum(row["success"] for row in rows) / problems, 4),
+        "wmq_per_problem": round(sum(row["wmq"] for row in rows) / problems, 3),
+        "llm_calls_per_problem": round(sum(row["llm_calls"] for row in rows) / problems, 5),
+        "tokens_per_problem": round(sum(row["prompt_words"] + row["reply_words"] for row in rows) / problems, 2),
+        "expansions_per_problem": round(sum(row["expansions"] for row in rows) / problems, 2),
+        "reproduced": all(row["reproduced"] for row in rows), "per_log": rows,
+    }
