@@ -33,7 +33,15 @@ from qplan.planners.autotos_domains import (
     generic_key,
     generic_state,
 )
-from qplan.planners.autotos_loop import AutoToS, CompletenessCase, EvalCase, GoalCase, Judged, SearchCase, Suite
+from qplan.planners.autotos_loop import (
+    AutoToS,
+    CompletenessCase,
+    EvalCase,
+    GoalCase,
+    Judged,
+    SearchCase,
+    Suite,
+)
 from qplan.planners.base import Outcome, PlanningTask
 from qplan.planners.llm_base import LLMOptions, LLMPlanner
 from qplan.sandbox.jail import Sandbox

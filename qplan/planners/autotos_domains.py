@@ -94,7 +94,7 @@ def blocks_action(s: dict, t: dict) -> str | None:
 
 def blocks_plan(path: list) -> list[str | None]:
     out = []
-    for s, t in zip(path, path[1:]):
+    for s, t in zip(path, path[1:], strict=False):
         try:
             out.append(blocks_action(s, t))
         except (KeyError, TypeError, IndexError):
@@ -136,7 +136,7 @@ def sokoban_plan(path: list, grid: list) -> list[str]:
 
     stone_ids = {stone: f"{n:02}" for n, stone in enumerate(path[0]["at-stone"], start=1)}
     plan = []
-    for s, t in zip(path, path[1:]):
+    for s, t in zip(path, path[1:], strict=False):
         before, after = set(s["at-stone"]), set(t["at-stone"])
         moved = after - before
         (fx, fy), (tx, ty) = s["at-player"], t["at-player"]

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 
 from qplan.planners import autotos_text as say
 from qplan.planners.autotos_code import prepared
-from qplan.sandbox.jail import Reply, Sandbox
 from qplan.sandbox.codec import NotData, decode
+from qplan.sandbox.jail import Reply, Sandbox
 from qplan.sandbox.search import KEYS
 
 MAX_GOAL_TRIES = 10

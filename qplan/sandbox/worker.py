@@ -88,10 +88,10 @@ def _last_frame(exc: BaseException) -> dict:
 # The names a model's code could use without importing them in AutoToS, whose loader runs it
 # with its own module's globals.
 def _namespace() -> dict:
+    import _thread
     import json
     import logging
     import threading
-    import _thread
     from time import sleep
 
     def exit_after(_seconds):
