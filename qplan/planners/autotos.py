@@ -27,7 +27,6 @@ from qplan.planners.autotos_domains import (
     blocks_goal,
     blocks_plan,
     blocks_state,
-    blocks_validate,
     fact_parts,
     generic_goal,
     generic_key,
@@ -67,6 +66,7 @@ class _TaskSuite(Suite):
         self.blocks = self.view.style == "blocksworld"
         self.search_timeout_s = opts.search_timeout_s
         self.depth_first = opts.search == "dfs"
+        self.check_name = "blocksworld" if self.blocks else None
         facts = self.view.state_facts(self.oracle.initial_state) + self.view.goal_facts()
         self.predicates = {}
         for fact in facts:
@@ -118,9 +118,6 @@ class _TaskSuite(Suite):
         for world_state in self._explored():
             yield CompletenessCase(state=self.state(world_state), args=[],
                                    truth=lambda s=world_state: [self.state(t) for t in self._true_successors(s)])
-
-    def validate(self, parent, child):
-        return blocks_validate(parent, child) if self.blocks else (True, "")
 
     def eval_cases(self):
         yield EvalCase(name=self.task.problem.key, start=self.state(self.oracle.initial_state), successor_args=[],

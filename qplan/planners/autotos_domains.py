@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import re
 
-from qplan.planners import autotos_text as say
-
 _FACT = re.compile(r"^\(?\s*([^\s(),]+)\s*(?:\(([^()]*)\))?\s*\)?$")
 
 
@@ -102,29 +100,7 @@ def blocks_plan(path: list) -> list[str | None]:
     return out
 
 
-def blocks_validate(parent: dict, state: dict) -> tuple[bool, str]:
-    """AutoToS's complex validation of a Blocksworld successor."""
-    holding, arm_empty = state["holding"], state["arm-empty"]
-    if holding:
-        if arm_empty:
-            return False, say.BW_ARM
-    elif not arm_empty:
-        return False, say.BW_NO_ARM
-    if len(state.get("clear")) != len(state.get("on-table")):
-        return False, say.BW_TOWERS
-    return True, ""
-
-
 # -- Sokoban -------------------------------------------------------------------------------
-def sokoban_validate(parent: dict, state: dict) -> tuple[bool, str]:
-    stones = set(state["at-stone"])
-    if len(stones) < len(state["at-stone"]):
-        return False, say.SOKOBAN_TWO_STONES
-    if state["at-player"] in stones:
-        return False, say.SOKOBAN_STONE_PLAYER
-    return True, ""
-
-
 def sokoban_plan(path: list, grid: list) -> list[str]:
     """AutoToS's reading of a Sokoban path as actions of the sokoban-sequential domain."""
     def direction(fx, fy, tx, ty):

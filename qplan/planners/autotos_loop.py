@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import copy
 import time
-from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
@@ -26,6 +25,8 @@ from qplan.sandbox.codec import NotData, decode
 from qplan.sandbox.jail import Reply, Sandbox
 from qplan.sandbox.search import KEYS
 
+RULE_TEXTS = {"arm": say.BW_ARM, "no_arm": say.BW_NO_ARM, "towers": say.BW_TOWERS,
+              "two_stones": say.SOKOBAN_TWO_STONES, "stone_player": say.SOKOBAN_STONE_PLAYER}
 MAX_GOAL_TRIES = 10
 MAX_SUCCESSOR_TRIES = 10
 CALL_LIMIT_S = 1.0  # AutoToS's per-call limit on the model's functions
@@ -80,6 +81,11 @@ class Suite:
     search_timeout_s: float | None = None  # per instance in the final evaluation
     depth_first: bool = False
     identity: str = "sorted"  # how states are compared: qplan.sandbox.search.KEYS
+    check_name: str | None = None  # the complex validation's rules: qplan.sandbox.checks.CHECKS
+
+    def rule_text(self, rule: str) -> str:
+        """AutoToS's message for a broken rule of the complex validation."""
+        return RULE_TEXTS.get(rule, rule)
     outcome_line: Callable[[int, int, int, int], str] = staticmethod(say.outcome)
 
     def goal_cases(self) -> Iterable[GoalCase]:
@@ -90,9 +96,6 @@ class Suite:
 
     def completeness_cases(self) -> Iterable[CompletenessCase]:
         return []
-
-    def validate(self, parent, child) -> tuple[bool, str]:
-        return True, ""
 
     def eval_cases(self) -> Iterable[EvalCase]:
         return []
@@ -329,48 +332,33 @@ class AutoToS:
         return feedback
 
     def checked_search(self, case: SearchCase) -> tuple[bool, str]:
-        """AutoToS's breadth-first search with checks, one sandbox call per goal test and expansion."""
-        started = self.clock()
-        queue = deque([case.start])
-        closed: set[str] = set()
-        feedback = ""
-        while queue:
-            if self.clock() - started > TEST_SEARCH_LIMIT_S:
-                return False, feedback + say.SEARCH_TIMEOUT
-            state = queue.popleft()
-            key = self.key(state)
-            if key in closed:
-                continue
-            closed.add(key)
-            args = [state, *case.goal_args]
-            reply = self.call("goal", args, "truth")
-            if timed_out(reply):
-                return False, feedback + say.too_long("goal test function")
-            if not reply.ok:
-                raise ModelRaised(trace_of(reply))
-            state = self.after(reply, args)[0]
-            if reply.data.get("value"):
-                return True, feedback
-            before = copy.deepcopy(state)
-            args = [state, *case.successor_args]
-            reply = self.call("successor", args, "list")
-            if timed_out(reply):
-                return False, feedback + say.too_long("successor function")
-            if not reply.ok:
-                raise ModelRaised(trace_of(reply))
-            state = self.after(reply, args)[0]
-            if self.key(state) != self.key(before):
-                return False, feedback + say.input_changed(repr(before), repr(state))
-            for child in self.successors(reply):
-                if self.complex_validation:
-                    try:
-                        good, why = self.suite.validate(state, child)
-                    except Exception as exc:  # the child is not a state at all
-                        raise ModelRaised(f"the successor state {child!r} could not be checked: {exc}") from None
-                    if not good:
-                        return False, feedback + say.wrong_successor(why, repr(state), repr(child))
-                queue.append(child)
-        return False, feedback
+        """AutoToS's breadth-first search with checks, run in the sandbox next to the code."""
+        check = self.suite.check_name if self.complex_validation else None
+        reply = self.sandbox.checked_search(case.start, case.successor_args, case.goal_args, check,
+                                            TEST_SEARCH_LIMIT_S, CALL_LIMIT_S, self.suite.identity)
+        self._printed += str(reply.data.get("printed", ""))
+        if reply.status == "jail" and reply.data.get("timed_out"):
+            return False, say.SEARCH_TIMEOUT
+        if reply.status == "timeout":
+            return False, say.too_long("successor function")
+        if not reply.ok:
+            raise ModelRaised(trace_of(reply))
+        data = reply.data
+        kind = data.get("kind")
+        if data.get("found"):
+            return True, ""
+        if kind == "search_timeout":
+            return False, say.SEARCH_TIMEOUT
+        if kind == "goal_timeout":
+            return False, say.too_long("goal test function")
+        if kind == "successor_timeout":
+            return False, say.too_long("successor function")
+        if kind == "changed":
+            return False, say.input_changed(repr(decode(data["before"])), repr(decode(data["after"])))
+        if kind == "invalid":
+            return False, say.wrong_successor(self.suite.rule_text(data["rule"]), repr(decode(data["state"])),
+                                              repr(decode(data["child"])))
+        return False, ""
 
     @staticmethod
     def successors(reply: Reply) -> list:

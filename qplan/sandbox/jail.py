@@ -92,7 +92,7 @@ def command(limits: Limits) -> list[str]:
             cmd += ["--ro-bind", system, system]
     if not str(prefix).startswith("/usr/"):
         cmd += ["--ro-bind", str(prefix), str(prefix)]
-    for name in ("worker.py", "codec.py", "search.py"):
+    for name in ("worker.py", "codec.py", "search.py", "checks.py"):
         cmd += ["--ro-bind", str(HERE / name), f"{INSIDE}/{name}"]
     seccomp = _seccomp_module()
     if seccomp is not None:
@@ -234,6 +234,16 @@ class Sandbox:
         request = {"op": "call", "role": role, "args": [codec.encode(a) for a in args], "timeout": timeout_s,
                    "want": want}
         return self.request(request, timeout_s)
+
+    def checked_search(self, start, successor_args: list, goal_args: list, check: str | None,
+                       timeout_s: float, call_timeout_s: float = 1.0, identity: str = "sorted") -> Reply:
+        """AutoToS's checked breadth-first search (qplan.sandbox.search.checked_search) in the jail;
+        ``check`` names a rule of qplan.sandbox.checks."""
+        request = {"op": "checked", "start": codec.encode(start),
+                   "successor_args": [codec.encode(a) for a in successor_args],
+                   "goal_args": [codec.encode(a) for a in goal_args], "check": check, "timeout": timeout_s,
+                   "call_timeout": call_timeout_s, "identity": identity}
+        return self.request(request, timeout_s + call_timeout_s)
 
     def search(self, start, successor_args: list, goal_args: list, depth_first: bool = False,
                timeout_s: float | None = None, call_timeout_s: float = 1.0, deadline_s: float = 3600.0,

@@ -91,3 +91,44 @@ def too_long(which: str) -> str:
 
 
 KEYS = {"sorted": state_key, "plain": plain_key}
+
+
+def checked_search(start: object, successors: Callable[[object], object], is_goal: Callable[[object], object],
+                   check: Callable[[object, object], str | None] | None, timeout_s: float | None,
+                   key: Callable[[object], str] = state_key, clock: Callable[[], float] = time.time) -> dict:
+    """AutoToS's breadth-first search with checks (its successor soundness test): the input
+    state must not change, and with ``check`` every successor must pass it. Returns ``found``
+    and, when a check failed or a function ran too long, what happened (``kind`` and data)."""
+    import copy
+
+    started = clock()
+    queue: deque[object] = deque([start])
+    closed: set[str] = set()
+    while queue:
+        if timeout_s and clock() - started > timeout_s:
+            return {"found": False, "kind": "search_timeout"}
+        state = queue.popleft()
+        name = key(state)
+        if name in closed:
+            continue
+        closed.add(name)
+        try:
+            reached = is_goal(state)
+        except TimedOut:
+            return {"found": False, "kind": "goal_timeout"}
+        if reached:
+            return {"found": True}
+        before = copy.deepcopy(state)
+        try:
+            children = successors(state)
+        except TimedOut:
+            return {"found": False, "kind": "successor_timeout"}
+        if key(state) != key(before):
+            return {"found": False, "kind": "changed", "before": before, "after": state}
+        for child in children:
+            if check is not None:
+                broken = check(state, child)
+                if broken:
+                    return {"found": False, "kind": "invalid", "rule": broken, "state": state, "child": child}
+            queue.append(child)
+    return {"found": False}

@@ -21,6 +21,7 @@ import traceback
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import checks  # noqa: E402
 import codec  # noqa: E402  (the jail's copy of qplan/sandbox/codec.py)
 import search as model_search  # noqa: E402
 
@@ -110,13 +111,14 @@ class Worker:
         self.functions: dict[str, object] = {}
         self.timer = _Timer()
         self.printed = io.StringIO()
+        self.quiet = sys.stdout  # /dev/null, kept open between calls
 
     def capture(self):
         self.printed = io.StringIO()
         sys.stdout = self.printed
 
     def release(self) -> str:
-        sys.stdout = open(os.devnull, "w")
+        sys.stdout = self.quiet
         text = self.printed.getvalue()
         return text[:MAX_PRINTED]
 
@@ -182,6 +184,34 @@ class Worker:
             value = bool(value)
         return value
 
+    def checked(self, request: dict) -> dict:
+        """AutoToS's checked search of its soundness test, inside the jail."""
+        successor, goal = self.functions.get("successor"), self.functions.get("goal")
+        if successor is None or goal is None:
+            return {"status": "error", "kind": "missing", "message": "both functions must be loaded"}
+        extra = [codec.decode(a) for a in request.get("successor_args", [])]
+        goal_extra = [codec.decode(a) for a in request.get("goal_args", [])]
+        limit = request.get("call_timeout")
+        check = checks.CHECKS.get(request.get("check") or "")
+        self.capture()
+        try:
+            found = model_search.checked_search(
+                codec.decode(request["start"]),
+                lambda state: self.timer(limit, lambda: list_of(successor(state, *extra))),
+                lambda state: self.timer(limit, lambda: bool(goal(state, *goal_extra))),
+                check, request.get("timeout"), key=model_search.KEYS[request.get("identity", "sorted")])
+        except model_search.TimedOut:
+            return {"status": "timeout", "printed": self.release()}
+        except BaseException as exc:  # noqa: BLE001
+            return {"status": "error", "kind": "exception", **_last_frame(exc), "printed": self.release()}
+        printed = self.release()
+        try:
+            encoded = {k: (codec.encode(v) if k in ("before", "after", "state", "child") else v)
+                       for k, v in found.items()}
+        except (codec.NotData, RecursionError) as exc:
+            return {"status": "error", "kind": "garbage", "message": str(exc), "printed": printed}
+        return {"status": "ok", **encoded, "printed": printed}
+
     def search(self, request: dict) -> dict:
         successor, goal = self.functions.get("successor"), self.functions.get("goal")
         if successor is None or goal is None:
@@ -233,7 +263,7 @@ def main() -> None:
     worker = Worker()
     replies.write(codec.dumps({"status": "ready", "isolation": isolation}) + "\n")
     replies.flush()
-    handlers = {"load": worker.load, "call": worker.call, "search": worker.search,
+    handlers = {"load": worker.load, "call": worker.call, "search": worker.search, "checked": worker.checked,
                 "ping": lambda request: {"status": "ok"}}
     for line in requests:
         try:

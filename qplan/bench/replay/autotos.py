@@ -29,7 +29,6 @@ from qplan.planners.autotos_domains import (
     blocks_facts,
     blocks_plan,
     blocks_state,
-    blocks_validate,
     fix_blocks,
 )
 from qplan.planners.autotos_loop import (
@@ -220,6 +219,7 @@ class BlocksSuite(Suite):
     successor_prompt = say.BLOCKSWORLD_SUCCESSOR
     goal_prompt = say.BLOCKSWORLD_GOAL
     search_timeout_s = 2.0
+    check_name = "blocksworld"
 
     def __init__(self, tree: Path, worlds: BlocksWorlds, instances: Path | None = None):
         self.tree = tree / "blocksworld"
@@ -275,9 +275,6 @@ class BlocksSuite(Suite):
             self.disagreements.append(f"the world's successors of {state} differ from AutoToS's list")
             return world
         return ask
-
-    def validate(self, parent, child):
-        return blocks_validate(parent, child)
 
     def eval_cases(self):
         for relative, cost in self._rows("solutions.csv"):
