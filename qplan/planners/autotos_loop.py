@@ -390,7 +390,6 @@ class AutoToS:
 
     # -- the final evaluation ----------------------------------------------------
     def evaluate(self) -> Result:
-        self.log("system", say.EVALUATING)
         result = Result(stop=None, calls=self.calls)
         for case in self.suite.eval_cases():
             reply = self.sandbox.search(case.start, case.successor_args, case.goal_args,
@@ -414,6 +413,8 @@ class AutoToS:
                 result.failure += 1
             result.judged.append((case, judged, {"status": reply.status, "expansions": data.get("expansions", 0),
                                                  "generated": data.get("generated", 0)}))
+        # The recorded runs write this line after the instances' own lines, just before the outcome.
+        self.log("system", say.EVALUATING)
         self.log("system", self.suite.outcome_line(result.success, result.failure, result.expansions,
                                                    result.generated))
         result.calls = self.calls
