@@ -344,8 +344,6 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
     outcome differs, the earlier one; it says which one reproduced the log.
     """
     log = read_log(Path(path))
-    if log.domain != "blocks":
-        raise UsageError(f"{path}: replaying AutoToS's {log.domain} runs is not supported yet (Blocksworld is)")
     instances = Path(problems) if problems else None
     if instances is not None and not instances.is_dir():
         raise InputFileError(f"--problems {instances} is not a folder")
@@ -383,8 +381,14 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) 
         return reply
 
     with tempfile.TemporaryDirectory(prefix="qplan-autotos-") as scratch:
-        worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
-        suite = BlocksSuite(tree, worlds, instances)
+        if log.domain == "sokoban":
+            from qplan.bench.replay.autotos_sokoban import SokobanSuite, SokobanWorlds
+
+            worlds = SokobanWorlds(tree / "sokoban" / "domain.pddl", Path(scratch))
+            suite = SokobanSuite(tree, worlds, instances)
+        else:
+            worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
+            suite = BlocksSuite(tree, worlds, instances)
         suite.identity = identity
         loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation)
         try:
@@ -418,6 +422,8 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
         (kind_a, a), (kind_b, b) = recorded[index], ours[index]
         if kind_a == kind_b == "prompt" and _same_initial(a, b):
             ours[index] = recorded[index]
+    if log.domain == "sokoban":  # AutoToS lists Sokoban's instances in the folder's own order
+        recorded, ours = _instances_sorted(recorded), _instances_sorted(ours)
     if replayed.replies_left:
         out.append(f"{replayed.replies_left} recorded replies were never asked for")
     if ours != recorded:
@@ -426,6 +432,21 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
         diff = list(difflib.unified_diff(a, b, "recorded", "qplan", n=1, lineterm=""))
         out.append("the prompts and status lines differ:\n" + "\n".join(diff[:60]))
     return out
+
+
+def _instances_sorted(events: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The per-instance lines of an evaluation (each starting 'File: ...') in sorted order."""
+    out, blocks = [], []
+    for event in events:
+        if event[1].startswith("File: "):
+            blocks.append([event])
+        elif blocks and event[1] not in (say.EVALUATING,) and not event[1].startswith(("Total success", "Success")):
+            blocks[-1].append(event)
+        else:
+            out += [e for block in sorted(blocks) for e in block]
+            blocks = []
+            out.append(event)
+    return out + [e for block in sorted(blocks) for e in block]
 
 
 def render(replayed: Replayed) -> list[str]:

@@ -1,0 +1,36 @@
+"""AutoToS's rows for the recorded-runs comparison on Blocksworld: every recorded log replayed,
+per setting (model x complex validation) and all together: success, WMQ, LLM calls, tokens
+(words of each call's whole conversation) and expansions per problem.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/autotos_comparison.py [LOGS_DIR] > autotos_rows.json
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from qplan.bench.replay.autotos import comparison_row
+from qplan.sandbox.jail import Sandbox
+
+LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
+
+
+def main() -> None:
+    root = Path(sys.argv[1]) if len(sys.argv) > 1 else LOGS
+    if not root.is_dir():
+        sys.exit(f"no AutoToS logs at {root} (../shared/autotos)")
+    rows = {}
+    with Sandbox() as box:
+        for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+            logs = sorted(folder.glob("*.txt"))
+            if logs:
+                rows[folder.name.removesuffix("_logs")] = comparison_row(logs, sandbox=box)
+                print(folder.name, {k: v for k, v in rows[folder.name.removesuffix('_logs')].items()
+                                    if k != "per_log"}, file=sys.stderr, flush=True)
+    print(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
