@@ -209,8 +209,17 @@ class BlocksWorlds:
         return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
 
 
-def _same_states(a: list[dict], b: list[dict]) -> bool:
-    return sorted(state_key(s) for s in a) == sorted(state_key(s) for s in b)
+def _checked_list(state: dict, world: list[dict], listed: list[dict], notes: list[str]) -> list[dict]:
+    """The true successors a completeness test asks for: AutoToS's own list (its order and
+    layout, which its messages print) when the world confirms every state on it, else the
+    world's. A world with more successors than the list is noted."""
+    true = {state_key(s) for s in world}
+    if all(state_key(s) in true for s in listed):
+        if len(true) > len({state_key(s) for s in listed}):
+            notes.append(f"AutoToS's test lists {len(listed)} of the {len(true)} true successors of {state}")
+        return listed
+    notes.append(f"AutoToS's test lists successors of {state} that the world does not produce")
+    return world
 
 
 class BlocksSuite(Suite):
@@ -270,10 +279,7 @@ class BlocksSuite(Suite):
     def _truth(self, state: dict, listed: list[dict]):
         def ask() -> list[dict]:
             world = self.worlds.successors(state)
-            if _same_states(world, listed):
-                return listed  # the same states, in the order and list layout AutoToS prints them
-            self.disagreements.append(f"the world's successors of {state} differ from AutoToS's list")
-            return world
+            return _checked_list(state, world, listed, self.disagreements)
         return ask
 
     def eval_cases(self):

@@ -17,8 +17,8 @@ from qplan.core.oracle import BudgetedOracle
 from qplan.domains.load import load_problem
 from qplan.planners import autotos_text as say
 from qplan.planners.autotos_domains import fact_parts, sokoban_plan
+from qplan.bench.replay.autotos import _checked_list
 from qplan.planners.autotos_loop import CompletenessCase, EvalCase, GoalCase, Judged, SearchCase, Suite
-from qplan.sandbox.search import state_key
 
 _POS = re.compile(r"pos-(\d+)-(\d+)")
 
@@ -135,14 +135,14 @@ class SokobanWorlds:
         return oracle.check_goal(oracle.initial_state)
 
     def plan_reaches_goal(self, problem: Path, actions: list[str]) -> bool:
+        if not re.search(r"pos-0\d", problem.read_text()):  # AutoToS pads numbers; some files do not
+            actions = [re.sub(r"pos-0*(\d+)-0*(\d+)", r"pos-\1-\2", a) for a in actions]
         oracle = BudgetedOracle(load_problem(problem, self.domain, world="sas").world, budget=None)
         self.oracles.append(oracle)
         rollout = oracle.rollout(actions)
         return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
 
 
-def _same(a: list[dict], b: list[dict]) -> bool:
-    return sorted(state_key(s) for s in a) == sorted(state_key(s) for s in b)
 
 
 class SokobanSuite(Suite):
@@ -194,10 +194,7 @@ class SokobanSuite(Suite):
     def _truth(self, state, grid, listed):
         def ask() -> list[dict]:
             world = self.worlds.successors(state, grid)
-            if _same(world, listed):
-                return listed
-            self.disagreements.append(f"the world's successors of {state} differ from AutoToS's list")
-            return world
+            return _checked_list(state, world, listed, self.disagreements)
         return ask
 
     def eval_cases(self):
