@@ -23,7 +23,7 @@ from qplan.planners import autotos_text as say
 from qplan.planners.autotos_code import prepared
 from qplan.sandbox.codec import NotData, decode
 from qplan.sandbox.jail import Reply, Sandbox
-from qplan.sandbox.search import KEYS
+from qplan.sandbox.search import KEYS, state_key
 
 RULE_TEXTS = {"arm": say.BW_ARM, "no_arm": say.BW_NO_ARM, "towers": say.BW_TOWERS,
               "two_stones": say.SOKOBAN_TWO_STONES, "stone_player": say.SOKOBAN_STONE_PLAYER}
@@ -102,6 +102,19 @@ class Suite:
 
     def judge(self, case: EvalCase, path: list | None) -> Judged:
         raise NotImplementedError
+
+
+def checked_list(state: dict, world: list[dict], listed: list[dict], notes: list[str]) -> list[dict]:
+    """The true successors a completeness test asks for: AutoToS's own list (its order and
+    layout, which its messages print) when the world confirms every state on it, else the
+    world's. A world with more successors than the list is noted."""
+    true = {state_key(s) for s in world}
+    if all(state_key(s) in true for s in listed):
+        if len(true) > len({state_key(s) for s in listed}):
+            notes.append(f"AutoToS's test lists {len(listed)} of the {len(true)} true successors of {state}")
+        return listed
+    notes.append(f"AutoToS's test lists successors of {state} that the world does not produce")
+    return world
 
 
 class ModelRaised(Exception):

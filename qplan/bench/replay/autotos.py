@@ -39,9 +39,9 @@ from qplan.planners.autotos_loop import (
     Judged,
     SearchCase,
     Suite,
+    checked_list,
 )
 from qplan.sandbox.jail import Sandbox
-from qplan.sandbox.search import state_key
 
 MARKERS = ("AutoToS prompt:", "Model response:", "System message:")
 _SYSTEM_LINE = re.compile(
@@ -209,19 +209,6 @@ class BlocksWorlds:
         return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
 
 
-def _checked_list(state: dict, world: list[dict], listed: list[dict], notes: list[str]) -> list[dict]:
-    """The true successors a completeness test asks for: AutoToS's own list (its order and
-    layout, which its messages print) when the world confirms every state on it, else the
-    world's. A world with more successors than the list is noted."""
-    true = {state_key(s) for s in world}
-    if all(state_key(s) in true for s in listed):
-        if len(true) > len({state_key(s) for s in listed}):
-            notes.append(f"AutoToS's test lists {len(listed)} of the {len(true)} true successors of {state}")
-        return listed
-    notes.append(f"AutoToS's test lists successors of {state} that the world does not produce")
-    return world
-
-
 class BlocksSuite(Suite):
     """AutoToS's Blocksworld unit tests, with every true answer asked of qplan's world."""
 
@@ -279,7 +266,7 @@ class BlocksSuite(Suite):
     def _truth(self, state: dict, listed: list[dict]):
         def ask() -> list[dict]:
             world = self.worlds.successors(state)
-            return _checked_list(state, world, listed, self.disagreements)
+            return checked_list(state, world, listed, self.disagreements)
         return ask
 
     def eval_cases(self):

@@ -17,8 +17,15 @@ from qplan.core.oracle import BudgetedOracle
 from qplan.domains.load import load_problem
 from qplan.planners import autotos_text as say
 from qplan.planners.autotos_domains import fact_parts, sokoban_plan
-from qplan.bench.replay.autotos import _checked_list
-from qplan.planners.autotos_loop import CompletenessCase, EvalCase, GoalCase, Judged, SearchCase, Suite
+from qplan.planners.autotos_loop import (
+    CompletenessCase,
+    EvalCase,
+    GoalCase,
+    Judged,
+    SearchCase,
+    Suite,
+    checked_list,
+)
 
 _POS = re.compile(r"pos-(\d+)-(\d+)")
 
@@ -194,7 +201,7 @@ class SokobanSuite(Suite):
     def _truth(self, state, grid, listed):
         def ask() -> list[dict]:
             world = self.worlds.successors(state, grid)
-            return _checked_list(state, world, listed, self.disagreements)
+            return checked_list(state, world, listed, self.disagreements)
         return ask
 
     def eval_cases(self):
