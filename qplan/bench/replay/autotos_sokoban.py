@@ -56,6 +56,13 @@ def sokoban_problem(path: Path) -> tuple[dict, list]:
     return start, grid
 
 
+def file_positions(problem: Path, actions: list[str]) -> list[str]:
+    """AutoToS writes positions with two digits (pos-05-04); some problem files do not."""
+    if re.search(r"pos-0\d", problem.read_text()):
+        return actions
+    return [re.sub(r"pos-0*(\d+)-0*(\d+)", r"pos-\1-\2", a) for a in actions]
+
+
 def fix_sokoban(state):
     if isinstance(state, dict):
         if "at-player" in state:
@@ -142,8 +149,7 @@ class SokobanWorlds:
         return oracle.check_goal(oracle.initial_state)
 
     def plan_reaches_goal(self, problem: Path, actions: list[str]) -> bool:
-        if not re.search(r"pos-0\d", problem.read_text()):  # AutoToS pads numbers; some files do not
-            actions = [re.sub(r"pos-0*(\d+)-0*(\d+)", r"pos-\1-\2", a) for a in actions]
+        actions = file_positions(problem, actions)
         oracle = BudgetedOracle(load_problem(problem, self.domain, world="sas").world, budget=None)
         self.oracles.append(oracle)
         rollout = oracle.rollout(actions)
