@@ -7,7 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from qplan.bench.replay.autotos_sokoban import SokobanWorlds, file_positions, fix_sokoban, sokoban_problem
+from qplan.bench.replay.autotos_sokoban import (
+    SokobanWorlds,
+    file_positions,
+    fix_sokoban,
+    sokoban_problem,
+)
 from qplan.core.oracle import BudgetedOracle
 from qplan.domains.load import load_problem
 from qplan.planners.autotos_domains import sokoban_plan
