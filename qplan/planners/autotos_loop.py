@@ -152,6 +152,7 @@ class Result:
     generated: int = 0
     judged: list[tuple[EvalCase, Judged, dict]] = field(default_factory=list)
     calls: int = 0
+    timed_out: int = 0  # instances whose search hit a time limit (their counts depend on the machine)
 
 
 class AutoToS:
@@ -424,8 +425,11 @@ class AutoToS:
                 result.success += 1
             else:
                 result.failure += 1
+            timed = not reply.ok or "took too long" in data.get("feedback", "") \
+                or "Timeout occurred" in data.get("feedback", "")
+            result.timed_out += int(timed)
             result.judged.append((case, judged, {"status": reply.status, "expansions": data.get("expansions", 0),
-                                                 "generated": data.get("generated", 0)}))
+                                                 "generated": data.get("generated", 0), "timed_out": timed}))
         # The recorded runs write this line after the instances' own lines, just before the outcome.
         self.log("system", say.EVALUATING)
         self.log("system", self.suite.outcome_line(result.success, result.failure, result.expansions,

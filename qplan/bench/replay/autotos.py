@@ -307,6 +307,7 @@ class Replayed:
     reply_words: int = 0
     instances: int = 0
     identity: str = "sorted"
+    timed_out: int = 0
 
     @property
     def reproduced(self) -> bool:
@@ -317,7 +318,7 @@ class Replayed:
                 "reproduced": self.reproduced, "stop": self.stop, "success": self.success, "failure": self.failure,
                 "expansions": self.expansions, "generated": self.generated, "wmq": self.wmq,
                 "llm_calls": self.llm_calls, "instances": self.instances, "prompt_words": self.prompt_words,
-                "reply_words": self.reply_words, "state_identity": self.identity,
+                "reply_words": self.reply_words, "state_identity": self.identity, "timed_out": self.timed_out,
                 "differences": len(self.differences)}
 
 
@@ -395,7 +396,8 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) 
             expansions=result.expansions if result else 0, generated=result.generated if result else 0,
             wmq=worlds.wmq, llm_calls=loop.calls, replies_left=len(replies), notes=list(suite.disagreements),
             prompt_words=counts["prompt"], reply_words=counts["reply"],
-            instances=len(result.judged) if result else 0, identity=identity)
+            instances=len(result.judged) if result else 0, identity=identity,
+            timed_out=result.timed_out if result else 0)
     replayed.differences = compare(log, replayed)
     return replayed
 
@@ -419,6 +421,9 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
         recorded, ours = _instances_sorted(recorded), _instances_sorted(ours)
     if replayed.replies_left:
         out.append(f"{replayed.replies_left} recorded replies were never asked for")
+    if ours != recorded and replayed.timed_out:
+        out.append(f"{replayed.timed_out} instances hit AutoToS's time limits here (2 s per instance, 1 s per "
+                   "call): their counts and verdicts depend on the machine's speed")
     if ours != recorded:
         a = [f"{k}: {t}" for k, t in recorded]
         b = [f"{k}: {t}" for k, t in ours]
@@ -450,7 +455,8 @@ def render(replayed: Replayed) -> list[str]:
              + (f"stopped: {s.stop}" if s.stop else
                 f"{s.instances} instances: success {s.success}, failure {s.failure}, expansions {s.expansions}, "
                 f"generated {s.generated}"),
-             f"  WMQ {s.wmq} (true successors, goal labels and plan checks asked of the world)"]
+             f"  WMQ {s.wmq} (true successors, goal labels and plan checks asked of the world)"
+             + (f"; {s.timed_out} instances hit a time limit" if s.timed_out else "")]
     for note in s.notes:
         lines.append(f"  note: {note}")
     for difference in s.differences:
