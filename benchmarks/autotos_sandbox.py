@@ -72,11 +72,20 @@ def main() -> None:
         figures["sandboxed_calls_per_s"] = round(rate(lambda: box.call("successor", [STATE], 1.0, "list")))
         box.load("goal", "def is_goal(s, g):\n    return all(all(x in s[k] for x in v) for k, v in g.items())\n",
                  "goal")
+        never = [{"on": [("z", "y")], "clear": [], "on-table": []}]  # no such block: the whole space is searched
         started = time.perf_counter()
-        found = box.search(STATE, [], [{"on": [("e", "a")], "clear": [], "on-table": []}])
+        found = box.search(STATE, [], never)
         seconds = time.perf_counter() - started
         figures["in_sandbox_search"] = {"expansions": found.data["expansions"], "seconds": round(seconds, 3),
                                         "expansions_per_s": round(found.data["expansions"] / seconds)}
+    from qplan.sandbox.search import search
+
+    goal = lambda s, g: all(all(x in s[k] for x in v) for k, v in g.items())  # noqa: E731
+    started = time.perf_counter()
+    done = search(STATE, own, lambda s: goal(s, never[0]))
+    seconds = time.perf_counter() - started
+    figures["in_process_search"] = {"expansions": done["expansions"], "seconds": round(seconds, 3),
+                                    "expansions_per_s": round(done["expansions"] / seconds)}
     figures["slowdown_per_call"] = round(figures["in_process_calls_per_s"] / figures["sandboxed_calls_per_s"], 1)
     log = Path(sys.argv[1]) if len(sys.argv) > 1 else LOG
     if log.is_file():
