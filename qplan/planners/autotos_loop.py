@@ -23,7 +23,7 @@ from qplan.planners import autotos_text as say
 from qplan.planners.autotos_code import prepared
 from qplan.sandbox.codec import NotData, decode
 from qplan.sandbox.jail import Reply, Sandbox
-from qplan.sandbox.search import KEYS, state_key
+from qplan.sandbox.search import KEYS, frame_text, state_key
 
 RULE_TEXTS = {"arm": say.BW_ARM, "no_arm": say.BW_NO_ARM, "towers": say.BW_TOWERS,
               "two_stones": say.SOKOBAN_TWO_STONES, "stone_player": say.SOKOBAN_STONE_PLAYER}
@@ -382,9 +382,8 @@ class AutoToS:
     def key(self, state) -> str:
         try:
             return KEYS[self.suite.identity](state)
-        except Exception as exc:
-            raise ModelRaised(f"a state could not be compared with others ({type(exc).__name__}: {exc}): "
-                              f"{state!r}") from None
+        except Exception as exc:  # what AutoToS reports when its own state identity fails on a state
+            raise ModelRaised("\n".join([*frame_text(exc), str(exc)])) from None
 
     def completeness_test(self) -> str:
         for case in self.suite.completeness_cases():

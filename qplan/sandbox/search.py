@@ -9,7 +9,9 @@ Stdlib only: the sandbox worker runs this next to the model's code.
 
 from __future__ import annotations
 
+import linecache
 import time
+import traceback
 from collections import deque
 from collections.abc import Callable
 
@@ -19,17 +21,34 @@ def plain_key(state: object) -> str:
     return str(state)
 
 
-def state_key(state: object) -> str:
-    """AutoToS's identity of a state: a dict's entries in order, list values sorted;
-    anything else, its members' strings sorted."""
+# AutoToS's identity of a state: a dict's entries in order, list values sorted; anything else,
+# its members' strings sorted. The recorded runs ran it from source text, so an exception in
+# it (a list holding None and strings, say) was reported as File "<string>", line 223, in _str
+# with the failing line. It is compiled here at the same line, under a name of its own that
+# ``frame_text`` reports as "<string>" (the model's own code keeps "<string>" without lines).
+_IDENTITY_FILE = "<autotos-state-identity>"
+_IDENTITY_SOURCE = "\n" * 216 + """def _str(state):
     if isinstance(state, dict):
-        out = ""
-        for key, value in state.items():
-            if isinstance(value, list):
-                value = sorted(value)
-            out += str(key) + ":" + str(value)
-        return out
-    return " ".join(sorted(str(s) for s in state))
+
+        res = ""
+        for key, val in state.items():
+            if isinstance(val, list):
+                val = sorted(val)
+            res += str(key) + ":" + str(val)
+        return res
+
+    return " ".join(sorted(list([str(s) for s in state])))
+"""
+_namespace: dict = {}
+exec(compile(_IDENTITY_SOURCE, _IDENTITY_FILE, "exec"), _namespace)
+linecache.cache[_IDENTITY_FILE] = (len(_IDENTITY_SOURCE), None, _IDENTITY_SOURCE.splitlines(True), _IDENTITY_FILE)
+state_key: Callable[[object], str] = _namespace["_str"]
+
+
+def frame_text(exc: BaseException) -> list[str]:
+    """AutoToS's text for the last frame of an exception's traceback."""
+    frames = traceback.extract_tb(exc.__traceback__)[-1:]
+    return [line.replace(f'File "{_IDENTITY_FILE}"', 'File "<string>"') for line in traceback.format_list(frames)]
 
 
 class TimedOut(BaseException):

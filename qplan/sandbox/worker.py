@@ -17,7 +17,6 @@ import os
 import re
 import signal
 import sys
-import traceback
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -82,8 +81,7 @@ class _Timer:
 
 
 def _last_frame(exc: BaseException) -> dict:
-    frames = traceback.extract_tb(exc.__traceback__)[-1:]
-    return {"formatted": traceback.format_list(frames), "message": str(exc), "type": type(exc).__name__}
+    return {"formatted": model_search.frame_text(exc), "message": str(exc), "type": type(exc).__name__}
 
 
 # The names a model's code could use without importing them in AutoToS, whose loader runs it
