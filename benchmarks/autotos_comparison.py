@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from qplan.bench.replay.autotos import comparison_row
+from qplan.bench.replay.autotos import comparison_row, tos_from_log
 from qplan.sandbox.jail import Sandbox
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
@@ -29,6 +29,19 @@ def main() -> None:
                 rows[folder.name.removesuffix("_logs")] = comparison_row(logs, sandbox=box)
                 print(folder.name, {k: v for k, v in rows[folder.name.removesuffix('_logs')].items()
                                     if k != "per_log"}, file=sys.stderr, flush=True)
+        # ToS: the same runs' first two replies, no tests.
+        for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+            runs = [tos_from_log(log, sandbox=box).summary() for log in sorted(folder.glob("*.txt"))]
+            if runs:
+                problems = 502 * len(runs)
+                rows["tos:" + folder.name.removesuffix("_logs")] = {
+                    "planner": "tos", "runs": len(runs), "problems": problems,
+                    "success": round(sum(r["success"] for r in runs) / problems, 4),
+                    "wmq_per_problem": round(sum(r["wmq"] for r in runs) / problems, 3),
+                    "llm_calls_per_problem": round(sum(r["llm_calls"] for r in runs) / problems, 5),
+                    "tokens_per_problem": round(sum(r["prompt_words"] + r["reply_words"] for r in runs) / problems, 2),
+                    "expansions_per_problem": round(sum(r["expansions"] for r in runs) / problems, 2),
+                    "per_log": runs}
     print(json.dumps(rows, indent=1))
 
 

@@ -71,6 +71,7 @@ class Log:
     prompts: list[str]  # every logged prompt, the two first ones included
     system: list[str]  # every status line, in order
     events: list[tuple[str, str]]  # (prompt|system, text) in order, replies left out
+    prompts_before: list[int] = field(default_factory=list)  # for each reply, how many prompts precede it
 
 
 def read_log(path: Path) -> Log:
@@ -86,7 +87,7 @@ def read_log(path: Path) -> Log:
             sections[-1][1].append(line)
     if not sections:
         raise InputFileError(f"{path} is not an AutoToS log (no 'AutoToS prompt:' line)")
-    replies, prompts, system, events = [], [], [], []
+    replies, prompts, system, events, before = [], [], [], [], []
     for marker, lines in sections:
         if marker == "Model response:":
             trailing = []
@@ -95,6 +96,7 @@ def read_log(path: Path) -> Log:
                     trailing.insert(0, lines[-1])
                 lines = lines[:-1]
             replies.append("\n".join(lines))
+            before.append(len(prompts))
             for line in trailing:
                 system.append(line)
                 events.append(("system", line))
@@ -120,7 +122,7 @@ def read_log(path: Path) -> Log:
         raise UsageError(f"{path}: the folder must be named <model>-val_logs or <model>-noval_logs "
                          "(it says whether the run used AutoToS's complex validation)")
     return Log(path=path, domain=domain, complex_validation=complex_validation, replies=replies,
-               prompts=prompts, system=system, events=events)
+               prompts=prompts, system=system, events=events, prompts_before=before)
 
 
 def reference_tree(log: Path) -> Path:
@@ -330,6 +332,19 @@ def _words(text: str) -> int:
     return len(text.split())
 
 
+def tos_from_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None) -> Replayed:
+    """Thought of Search on a recorded run: its first successor and goal replies, no tests,
+    then the search on every instance (nothing recorded to compare with: figures only)."""
+    log = read_log(Path(path))
+    own = sandbox is None
+    box = sandbox or Sandbox()
+    try:
+        return _replay_once(log, Path(problems) if problems else None, box, "sorted", feedback=False)
+    finally:
+        if own:
+            box.close()
+
+
 def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None) -> Replayed:
     """Replay one AutoToS log and compare it with what qplan does.
 
@@ -358,9 +373,9 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
             box.close()
 
 
-def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) -> Replayed:
+def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, feedback: bool = True) -> Replayed:
     tree = reference_tree(log.path)
-    replies = list(log.replies)
+    replies = list(log.replies) if feedback else _first_replies(log)
     conversation: list[str] = [say.SYSTEM]
     counts = {"prompt": 0, "reply": 0}
 
@@ -384,7 +399,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) 
             worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
             suite = BlocksSuite(tree, worlds, instances)
         suite.identity = identity
-        loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation)
+        loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation, feedback=feedback)
         try:
             result = loop.run()
             stop = result.stop
@@ -398,8 +413,17 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str) 
             prompt_words=counts["prompt"], reply_words=counts["reply"],
             instances=len(result.judged) if result else 0, identity=identity,
             timed_out=result.timed_out if result else 0)
-    replayed.differences = compare(log, replayed)
+    replayed.differences = compare(log, replayed) if feedback else []
     return replayed
+
+
+def _first_replies(log: Log) -> list[str]:
+    """The first reply (the successor function) and the reply to the first goal prompt."""
+    goal = next((i for i, p in enumerate(log.prompts) if "tests whether a state is a goal state" in p), None)
+    if goal is None:
+        return log.replies[:1]
+    answer = next((r for r, seen in enumerate(log.prompts_before) if seen == goal + 1), None)
+    return log.replies[:1] + ([log.replies[answer]] if answer is not None else [])
 
 
 def _same_initial(recorded: str, ours: str) -> bool:
