@@ -30,7 +30,6 @@ def test_the_log_reader_finds_replies_prompts_and_the_setting():
     assert recorded.prompts[2].startswith("Successor function when run on the state")
 
 
-@pytest.mark.slow  # ten rounds of unit tests, one sandbox round trip per call (about a minute)
 def test_a_run_stopped_by_the_iteration_limit_is_reproduced_message_for_message():
     replayed = replay_log(log(STOPPED))
     assert replayed.reproduced, replayed.differences
@@ -38,7 +37,6 @@ def test_a_run_stopped_by_the_iteration_limit_is_reproduced_message_for_message(
     assert replayed.llm_calls == 11 and replayed.wmq > 0  # the true successors the completeness test asked
 
 
-@pytest.mark.slow
 def test_a_changed_reply_is_a_difference(tmp_path):
     source = log(STOPPED)
     folder = tmp_path / "gpt4-noval_logs"
