@@ -17,10 +17,9 @@ from __future__ import annotations
 import csv
 import json
 import os
-import sys
 import time
 
-from common import SHARED
+from common import SHARED, options, record, size, skip
 
 from qplan.bench.replay.planbench import replay_results
 
@@ -110,17 +109,25 @@ HEAD = ("| method | problems | success | success within 20 WMQ | mean WMQ | LLM 
 
 
 def main() -> None:
+    options(__doc__)
     if not RUNS.is_dir() or not PAPER.is_dir():
-        sys.exit(f"skipped: {RUNS} or {PAPER} is absent (they live in ../shared beside the checkout)")
+        skip(f"{RUNS} or {PAPER} is absent (they live in ../shared beside the checkout)")
+        return
     started = time.perf_counter()
     count = counter()
     paper = paper_table()
-    one = replay_results(RUNS / "task_1_plan_generation.json").rows
-    zero = replay_results(RUNS / "task_1_plan_generation_zero_shot.json").rows
-    one_pddl = replay_results(RUNS / "task_1_plan_generation_pddl.json").rows
-    zero_pddl = replay_results(RUNS / "task_1_plan_generation_zero_shot_pddl.json").rows
-    loop = replay_results(RUNS / "task_1_plan_generation_backprompting.json").rows
-    loop_strict = replay_results(RUNS / "task_1_plan_generation_backprompting.json", accounting="strict").rows
+    limit = size(None, 8)  # --smoke: the first rows of each file
+    one = replay_results(RUNS / "task_1_plan_generation.json", limit=limit).rows
+    zero = replay_results(RUNS / "task_1_plan_generation_zero_shot.json", limit=limit).rows
+    one_pddl = replay_results(RUNS / "task_1_plan_generation_pddl.json", limit=limit).rows
+    zero_pddl = replay_results(RUNS / "task_1_plan_generation_zero_shot_pddl.json", limit=limit).rows
+    loop = replay_results(RUNS / "task_1_plan_generation_backprompting.json", limit=limit).rows
+    loop_strict = replay_results(RUNS / "task_1_plan_generation_backprompting.json", accounting="strict",
+                                 limit=limit).rows
+    replayed = sum(map(len, (one, zero, one_pddl, zero_pddl, loop, loop_strict)))
+    record("PlanBench recorded problems replayed per second", replayed / (time.perf_counter() - started), "/s")
+    record("back-prompting mean WMQ, unique accounting", sum(r.wmq for r in loop) / len(loop), "WMQ",
+           "strict accounting (VAL per round)", baseline=sum(r.wmq for r in loop_strict) / len(loop_strict))
 
     common = set(range(2, 501))  # in every PlanBench I/O file and in the paper's 600
     keys = {f"instance-{i}" for i in common}

@@ -27,7 +27,8 @@ SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if p.name not in TOOLS)
 RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"], "ray_faults.py": []}
 LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
 # Scripts whose input is the paper's data in ../shared (absent from a bare clone).
-NEEDS_SHARED = {"classical_planbench.py", "paper_boomerang_replay.py", "paper_replay.py", "ray_executor.py"}
+NEEDS_SHARED = {"classical_planbench.py", "paper_boomerang_replay.py", "paper_replay.py", "ray_executor.py",
+                "planbench_compare.py", "autotos_comparison.py"}
 
 
 def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH,

@@ -111,6 +111,11 @@ PLANNERS: dict[str, PlannerSpec] = {
                       "PlanBench's prompt (one-shot/zero-shot, English/PDDL), its plan extraction, one call"),
     "backprompt": _llm("backprompt", "planbench.planner", "BackPrompt", "generative",
                        "PlanBench's LLM-Modulo back-prompting: VAL-style feedback on the first failure, 15 rounds"),
+    "autotos": _llm("autotos", "autotos", "AutoToSPlanner", "code",
+                    "the model writes a successor function and a goal test in Python; unit tests against the "
+                    "world feed failures back; then search over its code (sandboxed)"),
+    "tos": _llm("tos", "autotos", "ThoughtOfSearch", "code",
+                "Thought of Search: one reply per function, no tests, then search over the model's code"),
     "classical": _classical("gbfs", "lmcut", name="classical"),
     "classical:astar-lmcut": _classical("astar", "lmcut"),
     "classical:astar-ff": _classical("astar", "ff"),
