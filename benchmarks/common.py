@@ -126,7 +126,8 @@ def run_bench(problems: list, planners: list[str], out: Path, **config):
 
     ``config`` are the bench's settings (model, jobs, executor, ray_address, cache, ...).
     """
-    from qplan.bench.runner import Bench, BenchConfig
+    from qplan.bench.driver import Bench
+    from qplan.bench.plan import BenchConfig
 
     settings = BenchConfig(problems=[str(p) for p in problems], planners=planners, out=Path(out), **config)
     started = time.perf_counter()

@@ -19,7 +19,10 @@ from tests.conftest import ROOT
 IPC = ROOT / "tests" / "data" / "ipc"
 PROBLEMS = [IPC / "satellite" / "p01-pfile1.pddl", IPC / "miconic-simpleadl" / "s1-3.pddl",
             IPC / "psr-small" / "p01-s2-n1-l2-f50.pddl"]
-LLM_PLANNERS = [name for name, spec in registry.PLANNERS.items() if spec.needs_model]
+# The planners that speak in qplan's own prompts; PlanBench's and AutoToS's planners use their
+# papers' prompts and are run on other domains in their own test modules.
+OWN_PROMPTS = {"planbench", "backprompt", "autotos", "tos"}
+LLM_PLANNERS = [name for name, spec in registry.PLANNERS.items() if spec.needs_model and name not in OWN_PROMPTS]
 # Planners that take the model's whole plan at once reach the goal with it.
 WHOLE_PLAN = {"boomerang", "io", "io-cot"}
 

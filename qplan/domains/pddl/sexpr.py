@@ -6,7 +6,8 @@ import re
 
 from qplan.core.errors import PDDLError
 
-_TOKEN = re.compile(r"\(|\)|[^\s()]+")
+# A "?" always starts a token: IPC files write "(aircraft?a)", which planners read as two.
+_TOKEN = re.compile(r"\(|\)|\?[^\s()?]*|[^\s()?]+")
 # What PDDL's grammar allows as a token: names (a letter, then letters, digits, '-' and '_'),
 # variables (?name), keywords (:name), numbers, and the few operator symbols of ADL and
 # action costs. Anything else (quotes, slashes, angle brackets, ...) is refused when the file
