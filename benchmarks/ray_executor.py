@@ -49,7 +49,8 @@ def comparable(path: Path) -> list[str]:
 
     rows = []
     for r in iter_results(path):
-        d = r.model_dump(exclude={"wall_s", "search_stats", "run_id"})  # run ids are unique per run
+        # Times (and run ids, unique per run) differ between any two runs of the same bench.
+        d = r.model_dump(exclude={"wall_s", "world_s", "llm_s", "search_stats", "run_id"})
         rows.append(json.dumps(d, sort_keys=True))
     return sorted(rows)
 
