@@ -26,7 +26,7 @@ $(STAMP): pyproject.toml
 
 # The suite spreads over every core (pytest-xdist); a test file's tests stay in one worker, so a
 # module's Ray head or fault server is started once. test-fast leaves out the tests marked slow.
-PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadfile
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadfile --durations=15
 test: install
 	$(PYTEST)
 
