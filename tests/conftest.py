@@ -108,3 +108,12 @@ def qplan_home(tmp_path_factory, monkeypatch):
     fake.reset()
     yield home
     fake.reset()
+
+
+@pytest.fixture
+def secret_env(monkeypatch):
+    """A provider key the tests look for in every file a run writes (tests.integrity_helpers.SECRET)."""
+    from tests.integrity_helpers import SECRET
+
+    monkeypatch.setenv("OPENAI_API_KEY", SECRET)
+    return SECRET

@@ -119,3 +119,30 @@ def on_a_full_disk(disk: Path, commands: str, env: dict[str, str], fill_kb: int 
               f"head -c {fill_kb * 1000} /dev/zero > '{disk}/filler' 2>/dev/null; {commands}")
     return subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c", script],
                           capture_output=True, text=True, env=env, timeout=300)
+
+
+# -- the CLI in-process, and what a bench wrote --------------------------------------------------
+
+P1 = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
+
+
+def cli(*args):
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def rows(out) -> list:
+    from qplan.bench.results import iter_results
+
+    return list(iter_results(out / "results.jsonl"))
+
+
+def one_per_run(out, planned: int) -> None:
+    from qplan.bench.keys import result_key
+
+    found = rows(out)
+    assert len(found) == planned, [r.problem for r in found]
+    assert len({result_key(r) for r in found}) == planned

@@ -5,43 +5,12 @@ from __future__ import annotations
 
 import json
 
-import pytest
-from typer.testing import CliRunner
-
-from qplan.bench.keys import result_key
-from qplan.bench.results import iter_results
-from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
-from tests.conftest import DOMAINS
 from tests.integrity_helpers import (
-    SECRET,
     assert_one_error_line,
+    cli,
+    one_per_run,
 )
-
-runner = CliRunner()
-P1 = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
-
-
-def cli(*args: str):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def rows(out) -> list:
-    return list(iter_results(out / "results.jsonl"))
-
-
-def one_per_run(out, planned: int) -> None:
-    found = rows(out)
-    assert len(found) == planned, [r.problem for r in found]
-    assert len({result_key(r) for r in found}) == planned
-
-
-@pytest.fixture
-def secret_env(monkeypatch):
-    monkeypatch.setenv("OPENAI_API_KEY", SECRET)
-    return SECRET
-
-
 
 # -- 2: duplicated input is one run -----------------------------------------------------------
 

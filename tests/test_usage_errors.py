@@ -9,46 +9,21 @@ import subprocess
 import sys
 
 import pytest
-from typer.testing import CliRunner
 
-from qplan.bench.keys import result_key
-from qplan.bench.results import iter_results
-from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
 from tests.conftest import DOMAINS, ROOT
 from tests.fault_server import FaultServer
 from tests.integrity_helpers import (
+    P1,
     SECRET,
     assert_one_error_line,
+    cli,
     on_a_full_disk,
+    one_per_run,
     private_tmpfs_available,
+    rows,
     slow_problem,
 )
-
-runner = CliRunner()
-P1 = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
-
-
-def cli(*args: str):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def rows(out) -> list:
-    return list(iter_results(out / "results.jsonl"))
-
-
-def one_per_run(out, planned: int) -> None:
-    found = rows(out)
-    assert len(found) == planned, [r.problem for r in found]
-    assert len({result_key(r) for r in found}) == planned
-
-
-@pytest.fixture
-def secret_env(monkeypatch):
-    monkeypatch.setenv("OPENAI_API_KEY", SECRET)
-    return SECRET
-
-
 
 # -- 10: user-side conditions are exit 2 with one line ---------------------------------------
 

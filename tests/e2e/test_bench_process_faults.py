@@ -12,49 +12,23 @@ import shutil
 import signal
 
 import pytest
-from typer.testing import CliRunner
 
-from qplan.bench.keys import result_key
-from qplan.bench.results import ResultsFile, iter_results
+from qplan.bench.results import ResultsFile
 from qplan.bench.rundir import RunDirLock
-from qplan.cli.main import app
 from tests.bench_helpers import problem_folder
-from tests.conftest import DOMAINS
 from tests.integrity_helpers import (
-    SECRET,
+    P1,
     assert_no_process_left,
     assert_one_error_line,
+    cli,
     new_tag,
+    one_per_run,
+    rows,
     slow_problem,
     spawn,
     tagged,
     wait_until,
 )
-
-runner = CliRunner()
-P1 = str(DOMAINS / "blocksworld" / "problems" / "p001.pddl")
-
-
-def cli(*args: str):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-def rows(out) -> list:
-    return list(iter_results(out / "results.jsonl"))
-
-
-def one_per_run(out, planned: int) -> None:
-    found = rows(out)
-    assert len(found) == planned, [r.problem for r in found]
-    assert len({result_key(r) for r in found}) == planned
-
-
-@pytest.fixture
-def secret_env(monkeypatch):
-    monkeypatch.setenv("OPENAI_API_KEY", SECRET)
-    return SECRET
-
-
 
 # -- 1, 3: one bench per folder; SIGTERM and kill -9 leave nothing running ------------------
 

@@ -1,1 +1,0 @@
-"""qplan-tiles: an example plugin for qplan (a sliding-tile puzzle and a greedy planner)."""
