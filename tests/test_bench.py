@@ -60,6 +60,7 @@ def test_rerun_skips_finished_runs(tmp_path):
     assert len(json.loads((out / "run.json").read_text())["sessions"]) == 2
 
 
+@pytest.mark.slow
 def test_resume_after_a_crash_with_a_truncated_line_loses_and_duplicates_nothing(tmp_path):
     folder = problem_folder(tmp_path, count=4)
     out = tmp_path / "run"
@@ -84,6 +85,7 @@ def test_a_damaged_line_in_the_middle_is_an_error(tmp_path):
         list(iter_results(path))
 
 
+@pytest.mark.slow
 def test_jobs_4_equals_jobs_1(tmp_path):
     folder = problem_folder(tmp_path, count=4)
     for jobs in (1, 4):

@@ -44,6 +44,7 @@ def test_a_key_echoed_by_the_model_is_in_no_written_file(tmp_path, secret_env, q
 
 # -- 5: infrastructure errors are retried on resume, planning outcomes are not ---------------
 
+@pytest.mark.slow
 def test_runs_that_failed_on_the_server_are_retried_on_resume(tmp_path, secret_env):
     folder = problem_folder(tmp_path, count=2)
     out = tmp_path / "run"

@@ -34,6 +34,7 @@ from tests.ray_head import HeadFailed, head_node
 from tests.test_bench import comparable
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow  # a Ray head for the module, Ray workers per driver
 RAY = Path(sys.executable).parent / "ray"
 runner = CliRunner()
 

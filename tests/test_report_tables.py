@@ -225,6 +225,7 @@ def _pixels_like(image, colour: str, tolerance: float = 0.08) -> int:
     return int((numpy.abs(image[:, :, :3] - target).max(axis=2) < tolerance).sum())
 
 
+@pytest.mark.slow
 def test_html_report_renders_with_its_figures_in_headless_chromium(tmp_path):
     browser = _chromium()
     page = html_report(tmp_path)
