@@ -120,10 +120,7 @@ def test_whole_files_reproduce(name):
     assert summary["verdict_same"] == total, summary["differing"]
     if FILES[name][0] == "backprompt":
         assert summary["feedback_and_rounds_same"] >= 48
-    if name != "logistics/gpt-4_chat/task_1_zero_shot_plan_generation.json":
-        assert summary["plan_and_verdict_same"] >= 0.99 * total, summary["differing"]
-    else:  # three replies whose recorded plans came from PlanBench's LLM translator (docs/planbench.md)
-        assert summary["plan_and_verdict_same"] >= total - 3, summary["differing"]
+    assert summary["plan_and_verdict_same"] >= 0.99 * total, summary["differing"]
 
 
 def test_qplan_bench_sweeps_with_the_recorded_model(tmp_path):

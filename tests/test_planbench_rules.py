@@ -11,6 +11,7 @@ import pytest
 from qplan.planners.planbench import prompts
 from qplan.planners.planbench.extract import (
     ExtractionError,
+    as_recorded,
     blocksworld_plan,
     logistics_plan,
     pddl_plan,
@@ -119,9 +120,17 @@ def test_logistics_extraction_numbers_vehicles_and_cities():
         "(unload-truck p0 t1 l1-1)"]
 
 
-def test_logistics_extraction_leaves_out_remarks_in_parentheses():
-    reply = "load package_3 into truck_0 at location_0_2 (package_3 waits at location_0_2)"
-    assert logistics_plan(reply, LOG_ACTIONS) == ["(load-truck p3 t0 l0-2)"]
+def test_logistics_remarks_are_read_as_planbench_read_them():
+    # a word that opens the remark ends the action; digit words inside the remark are objects
+    assert logistics_plan("load package_3 into truck_0 at location_0_2 (package_3 waits at location_0_2)",
+                          LOG_ACTIONS) == ["(load-truck p3 t0 l0-2)"]
+    assert logistics_plan("fly airplane_0 from location_0_0 to location_2_0 (from city_0 to city_2)",
+                          LOG_ACTIONS) == ["(fly-airplane a0 l0-0 l2-0 c0 c2)"]
+    # four objects: the drive gets no city of its own
+    assert logistics_plan("drive truck_0 from location_0_1 to location_0_0 (now at location_0_0)",
+                          LOG_ACTIONS) == ["(drive-truck t0 l0-1 l0-0 l0-0)"]
+    assert as_recorded("(fly-airplane a0 l1-0 (1 c0))") == "(fly-airplane a0 l1-0)"
+    assert as_recorded("(drive-truck t0 l0-1 l0-0 c0))") == "(drive-truck t0 l0-1 l0-0 c0)"
 
 
 def test_logistics_lines_planbench_could_not_read_make_the_reply_unreadable():

@@ -14,10 +14,11 @@ included, because its verdicts were made on what they extract:
   are the words with a digit (``package_0`` -> ``p0``, ``location_1_0`` -> ``l1-0``); the verb
   gets ``-airplane`` or ``-truck`` from the vehicle named; a drive with three objects gets the
   city of its second. A line these rules cannot read makes the whole reply unreadable, as it
-  made PlanBench's extraction fail. One rule is qplan's: what follows a ``(`` on a line is a
-  remark and is not read. PlanBench's rule code reads it as more objects, but its recorded
-  Logistics verdicts were made on plans its GPT-4o translator extracted, which leaves such
-  remarks out (docs/planbench.md lists the replies where the two differ).
+  made PlanBench's extraction fail. Words of a remark in parentheses are read too, so
+  ``(city_1 to city_2)`` adds ``(1`` and ``c2)`` to the line; PlanBench's recorded plans are
+  then what a plan reader takes of each such line, from its opening bracket up to the next
+  bracket (``as_recorded``), which keeps ``c2`` in ``... l2-0 c0 c2))`` and leaves out all of
+  ``(1 c2)`` in ``... l2-0 (1 c2))``.
 - State tracking (``tracked_actions``): only the text after ``Action:`` of each line is read,
   then by the natural-language rule of the domain.
 - PDDL (``pddl_plan``): every innermost parenthesised group of the lower-cased reply whose first
@@ -97,9 +98,14 @@ def logistics_objects(line: str) -> list[str]:
     return [word[0] + "-".join(word.split("_")[1:]) for word in line.split() if any(c.isdigit() for c in word)]
 
 
-def drop_remark(line: str) -> str:
-    """A Logistics line without the remark in parentheses that may follow its action."""
-    return line.split("(", 1)[0].strip()
+_READ_BACK = re.compile(r"\(([^()]*)")
+
+
+def as_recorded(action: str) -> str:
+    """A Logistics action as PlanBench's recorded plans hold it: from the opening bracket up to
+    the next bracket of either kind, ``(fly-airplane a0 l1-0 (1 c0))`` -> ``(fly-airplane a0
+    l1-0)``, ``(drive-truck t0 l0-1 l0-0 c0))`` -> ``(drive-truck t0 l0-1 l0-0 c0)``."""
+    return "(" + _READ_BACK.match(action).group(1).strip() + ")"
 
 
 def logistics_line(line: str, verbs: set[str]) -> str | None:
@@ -130,14 +136,13 @@ def logistics_line(line: str, verbs: set[str]) -> str | None:
         raise ExtractionError(f"the line {line!r} names no truck or airplane")
     if verb == "drive-truck" and len(objects) == 3:
         objects.append("c" + [c for c in objects[1] if c.isdigit()][0])
-    return "(" + " ".join([verb, *objects]) + ")"
+    return as_recorded("(" + " ".join([verb, *objects]) + ")")
 
 
 def logistics_plan(reply: str, actions: Mapping[str, int]) -> list[str]:
     verbs = {a.lower().split("-")[0] for a in actions}
     plan = []
     for line in (raw.strip().lower() for raw in reply.split("\n")):
-        line = drop_remark(line)
         if not line:
             continue
         action = logistics_line(line, verbs)
