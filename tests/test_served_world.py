@@ -32,10 +32,10 @@ def small(tmp_path: Path) -> Path:
 
 
 def solve_json(*args: str, **extra: str) -> tuple[int, dict | None, str]:
-    done = subprocess.run([sys.executable, "-m", "qplan", "solve", *args, "--json"], capture_output=True, text=True,
-                          env=env(**extra), timeout=120)
+    """``qplan solve ... --json`` in this process, with the token set and ``extra`` variables."""
+    done = runner.invoke(app, ["solve", *args, "--json"], env={"QPLAN_WORLD_TOKEN": TOKEN, **extra})
     row = json.loads(done.stdout) if done.stdout.strip() else None
-    return done.returncode, row, done.stderr.strip()
+    return done.exit_code, row, done.stderr.strip()
 
 
 @pytest.fixture
@@ -44,15 +44,24 @@ def token(monkeypatch):
     return TOKEN
 
 
+@pytest.fixture(scope="module")
+def shared(tmp_path_factory):
+    """One ``serve-world`` of the small problem for the tests that only plan against it (a server
+    process costs seconds of imports); returns the problem file and the server."""
+    folder = tmp_path_factory.mktemp("served")
+    problem = small(folder)
+    with serving(problem, extra_env={"QPLAN_HOME": str(folder / "home")}) as served:
+        yield problem, served
+
+
 @pytest.mark.slow  # starts a server process (seconds of imports)
-def test_a_served_world_gives_the_in_process_results_and_times_every_query(tmp_path, token):
+def test_a_served_world_gives_the_in_process_results_and_times_every_query(shared, token):
     from qplan.api import solve_with_trace
 
-    problem = small(tmp_path)
+    problem, served = shared
     local = solve_with_trace(problem, "bfs", budget=None)
-    with serving(problem) as served:
-        remote, trace = solve_with_trace(served.url, "bfs", budget=None)
-        code, row, err = solve_json(served.url, "--planner", "bfs", "--budget", "200")
+    remote, trace = solve_with_trace(served.url, "bfs", budget=None)
+    code, row, err = solve_json(served.url, "--planner", "bfs", "--budget", "200")
     assert {k: getattr(remote, k) for k in OUTCOME} == {k: getattr(local[0], k) for k in OUTCOME}
     assert remote.success and remote.wmq > 4 and remote.world_model == "served"
     charged = [e for e in trace.queries() if not e.response.cached]
@@ -62,16 +71,15 @@ def test_a_served_world_gives_the_in_process_results_and_times_every_query(tmp_p
 
 
 @pytest.mark.slow  # starts a server process (seconds of imports)
-def test_an_llm_planner_reads_descriptions_over_http_and_plans_the_same(tmp_path, token):
+def test_an_llm_planner_reads_descriptions_over_http_and_plans_the_same(shared, token):
     from qplan.api import solve
     from qplan.llm.fake import scripted
     from tests.planner_helpers import PLAN
 
-    problem = small(tmp_path)
+    problem, served = shared
     scripted("served").default = "Action Sequence: " + ", ".join(PLAN)
     local = solve(problem, "boomerang", model="fake/served", cache="off")
-    with serving(problem) as served:
-        remote = solve(served.url, "boomerang", model="fake/served", cache="off")
+    remote = solve(served.url, "boomerang", model="fake/served", cache="off")
     prompts = scripted("served").prompts
     assert len(prompts) == 2 and prompts[0] == prompts[1]  # the served descriptions read the same
     assert {k: getattr(remote, k) for k in OUTCOME if k != "planner"} == \
@@ -80,13 +88,12 @@ def test_an_llm_planner_reads_descriptions_over_http_and_plans_the_same(tmp_path
 
 
 @pytest.mark.slow  # starts a server process (seconds of imports)
-def test_bench_on_a_url_runs_and_resumes(tmp_path, token):
-    problem = small(tmp_path)
-    with serving(problem) as served:
-        args = ["bench", served.url, "--planner", "bfs", "--seeds", "0,1", "--budget", "200",
-                "--out", str(tmp_path / "run")]
-        first = runner.invoke(app, args)
-        again = runner.invoke(app, args)
+def test_bench_on_a_url_runs_and_resumes(tmp_path, shared, token):
+    _, served = shared
+    args = ["bench", served.url, "--planner", "bfs", "--seeds", "0,1", "--budget", "200",
+            "--out", str(tmp_path / "run")]
+    first = runner.invoke(app, args)
+    again = runner.invoke(app, args)
     assert first.exit_code == 0, first.stderr
     rows = list(iter_results(tmp_path / "run" / "results.jsonl"))
     assert len(rows) == 2 and all(r.success and r.world_s > 0 for r in rows)
@@ -95,20 +102,18 @@ def test_bench_on_a_url_runs_and_resumes(tmp_path, token):
 
 
 def test_the_server_refuses_to_start_without_a_token(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "qplan", "serve-world", str(small(tmp_path)), "--port", "0"],
-                          capture_output=True, text=True, env=env(token=None), timeout=60)
-    assert done.returncode == 2
+    done = runner.invoke(app, ["serve-world", str(small(tmp_path)), "--port", "0"], env={"QPLAN_WORLD_TOKEN": None})
+    assert done.exit_code == 2
     assert done.stderr.strip().splitlines() == [done.stderr.strip()] and "QPLAN_WORLD_TOKEN" in done.stderr
 
 
 @pytest.mark.slow  # starts a server process (seconds of imports)
-def test_a_wrong_token_is_refused_in_one_line(tmp_path):
-    with serving(small(tmp_path)) as served:
-        code, row, err = solve_json(served.url, "--planner", "bfs", QPLAN_WORLD_TOKEN="not-the-token")
-        missing = subprocess.run([sys.executable, "-m", "qplan", "solve", served.url], capture_output=True,
-                                 text=True, env=env(token=None), timeout=60)
+def test_a_wrong_token_is_refused_in_one_line(shared):
+    _, served = shared
+    code, row, err = solve_json(served.url, "--planner", "bfs", QPLAN_WORLD_TOKEN="not-the-token")
+    missing = runner.invoke(app, ["solve", served.url], env={"QPLAN_WORLD_TOKEN": None})
     assert code == 2 and row is None and len(err.splitlines()) == 1 and "refused the token" in err
-    assert missing.returncode == 2 and "QPLAN_WORLD_TOKEN" in missing.stderr
+    assert missing.exit_code == 2 and "QPLAN_WORLD_TOKEN" in missing.stderr
 
 
 @pytest.mark.slow  # starts a server process (seconds of imports)
@@ -170,9 +175,9 @@ def test_a_server_killed_mid_bench_loses_nothing_and_resume_completes(tmp_path):
     # Runs that met the dead server are infrastructure errors, retried on resume; none is lost.
     solved = [r for r in kept if r.success]
     assert 1 <= len(solved) < 6 and all(r.failure_mode == "infrastructure" for r in kept if not r.success)
-    with serving(problem, port=port):
-        resumed = subprocess.run(args, capture_output=True, text=True, env=env(), timeout=300)
-    assert resumed.returncode == 0, resumed.stderr
+    with serving(problem, port=port):  # the resume need not be a process of its own: in this one
+        resumed = runner.invoke(app, args[3:], env={"QPLAN_WORLD_TOKEN": TOKEN})
+    assert resumed.exit_code == 0, resumed.stderr
     from qplan.bench.keys import latest_per_run
 
     final = latest_per_run(iter_results(results))
