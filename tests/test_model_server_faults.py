@@ -48,8 +48,9 @@ def test_a_key_echoed_by_the_model_is_in_no_written_file(tmp_path, secret_env, q
 def test_runs_that_failed_on_the_server_are_retried_on_resume(tmp_path, secret_env):
     folder = problem_folder(tmp_path, count=2)
     out = tmp_path / "run"
+    # Two jobs: each failing run spends its four tries' backoff (about 8 s) beside the other.
     args = ["bench", folder, "--planner", "io", "--model", "openai/m", "--out", out, "--deadline", "30",
-            "--timeout", "5"]
+            "--timeout", "5", "--jobs", "2"]
     with FaultServer("500") as server:
         failed = cli(*args, "--api-base", server.url)
         assert failed.exit_code == 1
