@@ -42,6 +42,11 @@ def _slow_bench(tmp_path):
     return folder, out, args
 
 
+def _with_deadline(args: list[str], seconds: str) -> list[str]:
+    at = args.index("--deadline") + 1
+    return [*args[:at], seconds, *args[at + 1:]]
+
+
 def _wait_for_fast_downward(tag: str, out) -> None:
     assert wait_until(lambda: (out / "results.jsonl").exists()
                       and len((out / "results.jsonl").read_text().splitlines()) >= 3, 180), tagged(tag)
@@ -68,7 +73,9 @@ def test_kill_9_leaves_no_process_and_resume_gives_one_result_per_run(tmp_path, 
     assert len(rows(out)) == 3
 
     tag2 = new_tag()
-    resumed = spawn(args, qplan_home, tag2)  # the lock died with the killed bench
+    # The lock died with the killed bench. The resume waits out the two slow runs' --deadline:
+    # a shorter one than the killed bench's, which had to outlast the checks made under it.
+    resumed = spawn(_with_deadline(args, "6"), qplan_home, tag2)
     _, stderr = resumed.communicate(timeout=300)
     # The two slow runs end at their deadline: infrastructure errors, to be retried next time.
     assert resumed.returncode == 1, stderr
