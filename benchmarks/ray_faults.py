@@ -30,7 +30,7 @@ def main() -> int:
     parser.add_argument("--stops", type=int, default=3, help="cluster-stop trials")
     parser.add_argument("--seed", type=int, default=7)
     args = options(__doc__, parser)
-    if args.smoke:  # one Ctrl-C; stopping clusters is the e2e test's (tests/e2e/test_ray_faults.py)
+    if args.smoke:  # one Ctrl-C; stopping clusters is the e2e test's (tests/e2e/test_ray_cluster_stop.py)
         args.sigint, args.stops = 1, 0
     rng = random.Random(args.seed)
     passed = failed = 0

@@ -1,5 +1,5 @@
-"""Running a Ray bench as a user would and judging how it stopped: for tests/test_ray_faults.py
-and benchmarks/ray_faults.py."""
+"""Running a Ray bench as a user would and judging how it stopped: for tests/e2e/test_ray_faults.py,
+tests/e2e/test_ray_cluster_stop.py, tests/e2e/test_ray_not_a_cluster.py and benchmarks/ray_faults.py."""
 
 from __future__ import annotations
 
@@ -104,19 +104,21 @@ def head_stop_trial(folder: Path, out: Path, control: Path, head_node, total: in
     results = out / "results.jsonl"
     with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
         proc = start(bench_args(folder, out, head.address), env_for(head, control))
-        deadline = time.time() + 180
-        while time.time() < deadline and proc.poll() is None and len(keys(results)) < 2:
-            time.sleep(0.05)
-        head.stop()  # this cluster only, as `ray stop` on its machine would stop it
-        _, stderr = proc.communicate(timeout=240)
-    assert proc.returncode == 1, f"exit {proc.returncode}: {stderr}"
-    assert_clean_stop(stderr, out)
-    assert "Ray session ended" in stderr, stderr
-    kept = kept_count(stderr)
-    assert kept == len(keys(results)), f"said {kept} kept, the file holds {len(keys(results))} rows: {stderr}"
-    (control / "latency").unlink()
-    with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as again:
-        resumed = finish(bench_args(folder, out, again.address), env_for(again, control))
+        # The cluster to resume on comes up while the first one serves the bench.
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}, wait=False) as again:
+            deadline = time.time() + 180
+            while time.time() < deadline and proc.poll() is None and len(keys(results)) < 2:
+                time.sleep(0.05)
+            head.stop()  # this cluster only, as `ray stop` on its machine would stop it
+            _, stderr = proc.communicate(timeout=240)
+            assert proc.returncode == 1, f"exit {proc.returncode}: {stderr}"
+            assert_clean_stop(stderr, out)
+            assert "Ray session ended" in stderr, stderr
+            kept = kept_count(stderr)
+            assert kept == len(keys(results)), f"said {kept} kept, the file holds {len(keys(results))} rows: {stderr}"
+            (control / "latency").unlink()
+            again.wait_up()
+            resumed = finish(bench_args(folder, out, again.address), env_for(again, control))
     assert resumed.returncode == 0, resumed.stderr
     found = keys(results)
     assert len(found) == total and len(set(found)) == total, f"{len(found)} rows, {len(set(found))} runs"

@@ -1,8 +1,14 @@
 """A throwaway Ray head node on 127.0.0.1, for the Ray tests and benchmarks/ray_executor.py.
 
 ``ray start --head --block`` in its own session, on free ports, with a fresh auth token (Ray
-2.61 refuses a cluster without one) and no dashboard; stopped, and its process group killed,
-when the ``with`` block ends.
+2.61 refuses a cluster without one); stopped, and its process group killed, when the ``with``
+block ends.
+
+It starts only what a one-node cluster of tests needs: no dashboard UI, no autoscaler monitor
+(a fixed node never scales) and no log monitor (every driver here passes log_to_driver=False,
+so nothing would read what it forwards). Ray has no switch for the rest: the dashboard process
+(``ray start`` waits for it to register), the dashboard and runtime-env agents (the raylet
+starts both) and, with ray[client] installed, the Ray Client server.
 """
 
 from __future__ import annotations
@@ -30,6 +36,16 @@ class Head:
     token: str  # RAY_AUTH_TOKEN a driver needs to join it
     temp: Path  # a folder of the node's own, removed with it
     proc: subprocess.Popen | None = None
+
+    def wait_up(self, timeout_s: float = 180) -> None:
+        """Until ``ray start`` says the node runs; HeadFailed if it ends or never says so."""
+        deadline = time.time() + timeout_s
+        text = ""
+        while "Ray runtime started" not in text:
+            if self.proc.poll() is not None or time.time() > deadline:
+                raise HeadFailed(f"ray start did not come up: {text[-2000:]}")
+            time.sleep(0.1)
+            text = (self.temp / "ray-start.log").read_text()
 
     def stop(self) -> None:
         """Stop this node (and only it), as ``ray stop`` on its machine would."""
@@ -63,8 +79,10 @@ def free_ports(count: int) -> list[int]:
 
 @contextmanager
 def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | None = None,
-              python: Path | None = None) -> Iterator[Head]:
-    """``python``: the interpreter of another environment, whose workers then run in it."""
+              python: Path | None = None, wait: bool = True) -> Iterator[Head]:
+    """``python``: the interpreter of another environment, whose workers then run in it.
+    ``wait=False`` yields at once, so the caller can do other work while the node starts; it
+    then calls ``Head.wait_up()`` before using it."""
     token = secrets.token_hex(32)
     temp = Path(tempfile.mkdtemp(prefix="qpr", dir="/tmp"))  # short: Ray's socket paths have a length limit
     gcs, client, agent, agent_grpc, env_agent, metrics, dashboard, node, objects = free_ports(9)
@@ -77,18 +95,18 @@ def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | N
          "--ray-client-server-port", str(client), "--dashboard-port", str(dashboard),
          "--dashboard-agent-listen-port", str(agent), "--dashboard-agent-grpc-port", str(agent_grpc),
          "--runtime-env-agent-port", str(env_agent), "--metrics-export-port", str(metrics),
-         "--node-manager-port", str(node), "--object-manager-port", str(objects)],
-        env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0"},
+         "--node-manager-port", str(node), "--object-manager-port", str(objects),
+         "--no-monitor", "--include-log-monitor=false"],
+        # No idle workers started for the first driver: they lack the runtime env every driver here
+        # asks for, so its tasks would start workers of their own anyway.
+        env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0",
+             "RAY_prestart_worker_first_driver": "false"},
         stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        deadline = time.time() + 120
-        text = ""
-        while "Ray runtime started" not in text:
-            if proc.poll() is not None or time.time() > deadline:
-                raise HeadFailed(f"ray start did not come up: {text[-2000:]}")
-            time.sleep(0.2)
-            text = (temp / "ray-start.log").read_text()
-        yield Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
+        head = Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
+        if wait:
+            head.wait_up()
+        yield head
     finally:
         Head("", "", temp, proc).stop()
         log.close()

@@ -88,10 +88,12 @@ def test_bench_on_ray_gives_the_local_results_for_files_and_a_served_world(venv,
     problems = EXAMPLE / "problems"
     files = [str(problems / "p01.tiles"), str(problems / "p02.tiles")]
     common = ["--planner", "bfs,greedy-unmet", "--budget", "2000"]
-    run(venv, "bench", *files, *common, "--out", str(tmp_path / "local"))
     try:
-        with head_node(cpus=2, env={"PYTHONPATH": env()["PYTHONPATH"]}, python=venv) as head, \
+        # The head node comes up while the world server starts and the local bench runs.
+        with head_node(cpus=2, env={"PYTHONPATH": env()["PYTHONPATH"]}, python=venv, wait=False) as head, \
                 serving(problems / "p02.tiles", python=str(venv)) as served:
+            run(venv, "bench", *files, *common, "--out", str(tmp_path / "local"))
+            head.wait_up()
             ray = ["--executor", "ray", "--ray-address", head.address]
             run(venv, "bench", *files, *common, *ray, "--out", str(tmp_path / "ray"), RAY_AUTH_TOKEN=head.token)
             run(venv, "bench", served.url, *common, *ray, "--out", str(tmp_path / "ray-served"),

@@ -31,6 +31,9 @@ from qplan.bench.plan import BenchConfig, RunSpec
 from qplan.core.errors import InfrastructureError, UsageError
 
 STOP_GRACE_S = 20.0  # how long a session may take to disconnect before its processes are killed
+# A child still inside ray.init holds no connection to end, and Ray's connect loop runs in C++,
+# where SIGTERM's handler never gets a turn: it is given this long, then killed.
+CONNECTING_GRACE_S = 2.0
 
 
 def check_reachable(address: str, timeout_s: float = 5.0) -> None:
@@ -70,6 +73,7 @@ class RayExecutor:
         self._next = 0
         self._session = None  # in-process session, when this process is connected already
         self._child: subprocess.Popen | None = None
+        self._ready = False  # the child said it is connected
         self._events: queue.Queue = queue.Queue()
         self._log: Path | None = None
 
@@ -86,9 +90,9 @@ class RayExecutor:
             self._session = RaySession(self.settings)
             self.capacity = self._session.start()
             return
-        from qplan.bench.executors.ray_session import import_ray
+        from qplan.bench.executors.ray_session import require_ray
 
-        import_ray()  # a missing Ray is a one-line error here, not a dead child
+        require_ray()  # a missing Ray is a one-line error here, not a dead child
         self._spawn()
         timeout = self.config.ray_connect_timeout_s
         try:
@@ -98,10 +102,11 @@ class RayExecutor:
             raise InfrastructureError(f"cannot connect to {self.where}: no answer within {timeout:g} s "
                                       "(is it a Ray cluster? see --ray-connect-timeout)") from None
         if "ready" in event:
+            self._ready = True
             self.capacity = int(event["ready"])
             return
         why = event.get("error") or self._why_ended(event)
-        self._stop_child()
+        self._stop_child(STOP_GRACE_S)  # it is ending by itself, after saying why
         if "error" in event:
             raise UsageError(why)
         raise InfrastructureError(f"cannot start a Ray session for the bench: {why}")
@@ -207,20 +212,27 @@ class RayExecutor:
             if self.lost is None and self._log is not None:
                 self._log.unlink(missing_ok=True)
 
-    def _stop_child(self) -> None:
+    def _stop_child(self, grace_s: float | None = None) -> None:
+        """``grace_s``: how long the session may take to disconnect on its own; by default
+        STOP_GRACE_S once it is connected, none while it is still connecting (nothing to end)."""
         child, self._child = self._child, None
         if child is None:
             return
+        if grace_s is None:
+            grace_s = STOP_GRACE_S if self._ready else 0
         try:
             child.stdin.close()  # end of input: the session disconnects and exits
         except OSError:
             pass
-        try:
-            child.wait(timeout=STOP_GRACE_S)
-        except subprocess.TimeoutExpired:
+        if grace_s:
+            try:
+                child.wait(timeout=grace_s)
+            except subprocess.TimeoutExpired:
+                pass
+        if child.poll() is None:
             child.send_signal(signal.SIGTERM)
             try:
-                child.wait(timeout=5)
+                child.wait(timeout=5 if grace_s else CONNECTING_GRACE_S)
             except subprocess.TimeoutExpired:
                 pass
         try:

@@ -38,12 +38,24 @@ from qplan.llm.rate_limits import Ledger, Limits
 LLM_RUN_CPUS = 0.25
 
 
+NO_RAY = "--executor ray needs Ray: pip install 'qplan[ray]' (make install does)"
+
+
 def import_ray():
     try:
         import ray
     except ImportError:
-        raise MissingDependencyError("--executor ray needs Ray: pip install 'qplan[ray]' (make install does)") from None
+        raise MissingDependencyError(NO_RAY) from None
     return ray
+
+
+def require_ray() -> None:
+    """Refuse a missing Ray without importing it: the bench process itself never uses Ray, and
+    importing it there costs every bench a second or more."""
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
+        raise MissingDependencyError(NO_RAY)
 
 
 # -- actors (classes made remote by the session; workers import this module to run them) --------
