@@ -8,6 +8,8 @@ import os
 import re
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from qplan.bench.keys import result_key
@@ -38,6 +40,46 @@ def finish(args: list[str], env: dict) -> subprocess.CompletedProcess:
                           env={**os.environ, **env}, timeout=600)
 
 
+def in_process(args: list[str], env: dict) -> subprocess.CompletedProcess:
+    """``finish``, but in this process (typer's CliRunner): with this process connected to the
+    cluster (``connected``), the bench runs on that connection's warm workers, which have
+    imported qplan and litellm already, instead of starting a driver and workers of its own."""
+    from typer.testing import CliRunner
+
+    from qplan.cli.main import app
+
+    saved = {name: os.environ.get(name) for name in env}
+    os.environ.update(env)
+    try:
+        result = CliRunner().invoke(app, args)
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+    return subprocess.CompletedProcess(args, result.exit_code, result.stdout, result.stderr)
+
+
+@contextmanager
+def connected(head, control: Path) -> Iterator[None]:
+    """This process as a driver of ``head``, its workers steered through ``control``."""
+    import ray
+
+    saved = os.environ.get("RAY_AUTH_TOKEN")
+    os.environ["RAY_AUTH_TOKEN"] = head.token
+    try:
+        ray.init(address=head.address, log_to_driver=False, logging_level="ERROR",
+                 runtime_env={**ray_helpers.runtime_env(), "env_vars": {"QPLAN_TEST_CONTROL": str(control)}})
+        yield
+    finally:
+        ray.shutdown()
+        if saved is None:
+            os.environ.pop("RAY_AUTH_TOKEN", None)
+        else:
+            os.environ["RAY_AUTH_TOKEN"] = saved
+
+
 def kept_count(stderr: str) -> int:
     found = re.search(r"(\d+) finished runs? kept", stderr)
     assert found, stderr
@@ -62,8 +104,10 @@ def env_for(head, control: Path) -> dict:
     return {"RAY_AUTH_TOKEN": head.token, "PYTHONPATH": str(ROOT), "QPLAN_TEST_CONTROL": str(control)}
 
 
-def ctrl_c_trial(folder: Path, out: Path, address: str, env: dict, rng, total: int) -> str:
-    """One Ctrl-C at a random moment of a bench, then its resume; what happened, or AssertionError."""
+def ctrl_c_trial(folder: Path, out: Path, address: str, env: dict, rng, total: int,
+                 resume: Callable[[list[str], dict], subprocess.CompletedProcess] = finish) -> str:
+    """One Ctrl-C at a random moment of a bench, then its resume (by default a ``qplan bench``
+    process of its own); what happened, or AssertionError."""
     import signal
     import time
 
@@ -89,7 +133,7 @@ def ctrl_c_trial(folder: Path, out: Path, address: str, env: dict, rng, total: i
     assert_clean_stop(stderr, out)
     kept = kept_count(stderr)
     assert kept == len(keys(results)), f"said {kept} kept, the file holds {len(keys(results))} rows: {stderr}"
-    resumed = finish(args, env)
+    resumed = resume(args, env)
     assert resumed.returncode == 0, resumed.stderr
     found = keys(results)
     assert len(found) == total and len(set(found)) == total, f"{len(found)} rows, {len(set(found))} runs: {resumed.stdout}"
@@ -109,7 +153,9 @@ def head_stop_trial(folder: Path, out: Path, control: Path, head_node, total: in
             deadline = time.time() + 180
             while time.time() < deadline and proc.poll() is None and len(keys(results)) < 2:
                 time.sleep(0.05)
-            head.stop()  # this cluster only, as `ray stop` on its machine would stop it
+            # This cluster only, as `ray stop` on its machine would stop it; the bench sees its raylet
+            # go first, and the rest of the node finishes stopping while the bench reports it.
+            head.stop(wait=False)
             _, stderr = proc.communicate(timeout=240)
             assert proc.returncode == 1, f"exit {proc.returncode}: {stderr}"
             assert_clean_stop(stderr, out)

@@ -47,12 +47,15 @@ class Head:
             time.sleep(0.1)
             text = (self.temp / "ray-start.log").read_text()
 
-    def stop(self) -> None:
-        """Stop this node (and only it), as ``ray stop`` on its machine would."""
+    def stop(self, wait: bool = True) -> None:
+        """Stop this node (and only it), as ``ray stop`` on its machine would. ``wait=False``
+        only starts the stop (the raylet goes first), leaving the rest to the ``with`` block's end."""
         if self.proc is None:
             return
         # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
         self.proc.send_signal(signal.SIGTERM)
+        if not wait:
+            return
         try:
             self.proc.wait(timeout=60)
         except subprocess.TimeoutExpired:

@@ -5,7 +5,9 @@ exactly one row per run.
 The cluster stopped mid-bench is tests/e2e/test_ray_cluster_stop.py, an address that is not
 Ray tests/e2e/test_ray_not_a_cluster.py: one file each, so that pytest-xdist's loadfile can
 put them on different workers. This test starts its own throwaway head node (tests.ray_head)
-and stops only that one.
+and stops only that one. The interrupted benches are ``qplan bench`` processes, as a user's;
+the resumes, which only have to finish with one row per run, run in this process on one
+connection, whose workers stay warm from one resume to the next.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import random
 import pytest
 
 from tests.bench_helpers import problem_folder
-from tests.ray_fault_helpers import ROOT, ctrl_c_trial, env_for
+from tests.ray_fault_helpers import ROOT, connected, ctrl_c_trial, env_for, in_process
 from tests.ray_head import HeadFailed, head_node
 
 pytest.importorskip("ray")
@@ -30,8 +32,11 @@ def test_ctrl_c_at_random_moments_exits_130_and_resumes_with_one_row_per_run(tmp
     control.mkdir()
     rng = random.Random(7)
     try:
-        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head, \
+                connected(head, control):
             for attempt in range(5):
-                ctrl_c_trial(folder, tmp_path / f"run{attempt}", head.address, env_for(head, control), rng, total=8)
+                # Each interrupted bench is a process of its own, as a user's; the resumes run here.
+                ctrl_c_trial(folder, tmp_path / f"run{attempt}", head.address, env_for(head, control), rng, total=8,
+                             resume=in_process)
     except HeadFailed as exc:
         pytest.fail(str(exc))
