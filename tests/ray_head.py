@@ -36,6 +36,7 @@ class Head:
     token: str  # RAY_AUTH_TOKEN a driver needs to join it
     temp: Path  # a folder of the node's own, removed with it
     proc: subprocess.Popen | None = None
+    stopping: bool = False
 
     def wait_up(self, timeout_s: float = 180) -> None:
         """Until ``ray start`` says the node runs; HeadFailed if it ends or never says so."""
@@ -53,7 +54,9 @@ class Head:
         if self.proc is None:
             return
         # --block makes `ray start` stop its node on SIGTERM; then the session's group is cleared.
-        self.proc.send_signal(signal.SIGTERM)
+        if not self.stopping:  # a second SIGTERM would cut short the stop the first one began
+            self.stopping = True
+            self.proc.send_signal(signal.SIGTERM)
         if not wait:
             return
         try:
@@ -105,12 +108,12 @@ def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | N
         env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0",
              "RAY_prestart_worker_first_driver": "false"},
         stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    head = Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
     try:
-        head = Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
         if wait:
             head.wait_up()
         yield head
     finally:
-        Head("", "", temp, proc).stop()
+        head.stop()
         log.close()
         shutil.rmtree(temp, ignore_errors=True)
