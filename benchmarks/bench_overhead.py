@@ -5,7 +5,7 @@ work (planning the runs, the run, its trace and result row), with the local exec
 Ray on a throwaway local 2-CPU cluster, both at two runs at a time. Throughput: the same runs
 with each model call taking 0.25 s, at --jobs 1, 4 and 16, against the latency-bound ideal.
 
-    python benchmarks/bench_overhead.py [--executor local|ray] [--smoke]
+    python benchmarks/bench_overhead.py [--executor local|ray] [--ray-address HOST:PORT] [--smoke]
 
 ``--executor ray`` measures both (the local figure is Ray's baseline); ``local`` only the local one.
 """
@@ -24,6 +24,7 @@ from common import (
     fresh_home,
     infra_errors,
     options,
+    ray_address_option,
     ray_cluster,
     record,
     run_bench,
@@ -75,6 +76,7 @@ def throughput(folder: Path, work: Path, seeds: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description="the bench's own cost per run")
     parser.add_argument("--executor", choices=["local", "ray"], default="ray")
+    ray_address_option(parser)
     args = options(__doc__, parser)
     problems, seeds = size(50, 4), size(4, 1)
     work = Path(tempfile.mkdtemp(prefix="qplan-overhead-"))
@@ -90,7 +92,7 @@ def main() -> None:
                note=f"{done} runs, wall time / runs")
         throughput(problems_folder(work / "latency", size(32, 4)), work, 1)
         if args.executor == "ray":
-            with ray_cluster(cpus=2) as address:
+            with ray_cluster(cpus=2, address=args.ray_address) as address:
                 ray, done = per_run_ms(folder, work / "ray", seeds, executor="ray", ray_address=address, jobs=2,
                                        ray_runtime_env=SCRIPTED_RUNTIME_ENV)
             record("bench_overhead.ray_jobs2.per_run", ray, "ms", compared_with="local --jobs 2", baseline=two,

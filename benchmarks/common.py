@@ -166,11 +166,22 @@ def scripted_workers() -> None:
 SCRIPTED_RUNTIME_ENV = {"worker_process_setup_hook": "benchmarks.common.scripted_workers"}
 
 
-def ray_cluster(cpus: int = 2):
-    """A throwaway Ray head on 127.0.0.1 (free ports, own temp folder), as a context manager
-    yielding its address; the driver joins it with the token it sets in RAY_AUTH_TOKEN."""
-    from contextlib import contextmanager
+def ray_address_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--ray-address", default=None, metavar="HOST:PORT",
+                        help="a running Ray head to use (its token in RAY_AUTH_TOKEN) instead of starting one: "
+                             "the smoke test's, shared by its Ray scripts")
 
+
+def ray_cluster(cpus: int = 2, address: str | None = None):
+    """A throwaway Ray head on 127.0.0.1 (free ports, own temp folder), as a context manager
+    yielding its address; the driver joins it with the token it sets in RAY_AUTH_TOKEN.
+    Given an ``address`` (``--ray-address``), that running head is used and left running."""
+    from contextlib import contextmanager, nullcontext
+
+    if address:
+        if not os.environ.get("RAY_AUTH_TOKEN"):
+            sys.exit("--ray-address needs the cluster's token in RAY_AUTH_TOKEN")
+        return nullcontext(address)
     sys.path.insert(0, str(ROOT))  # the head helper is shared with the Ray tests
     from tests.ray_head import HeadFailed, head_node
 

@@ -7,9 +7,10 @@ worker process, the gap between a run ending (with another waiting) and the next
 plus the time from a run's end to its result reaching the driver.
 
 The cluster (`ray start --head --block` on 127.0.0.1, 2 CPUs, no dashboard) is started here
-and stopped at the end; starting it is not counted, connecting to it is.
+and stopped at the end, unless ``--ray-address`` names a running one; starting it is not
+counted, connecting to it is.
 
-    python benchmarks/ray_executor.py [--limit N] [--smoke]
+    python benchmarks/ray_executor.py [--limit N] [--ray-address HOST:PORT] [--smoke]
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from common import (
     infra_errors,
     options,
     planbench_blocksworld,
+    ray_address_option,
     ray_cluster,
     record,
     run_bench,
@@ -76,6 +78,7 @@ def overheads(timings: list[dict]) -> tuple[float, float, float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--limit", type=int, default=None, help="only the first N problems")
+    ray_address_option(parser)
     args = options(__doc__, parser)
     problems = planbench_blocksworld()[: size(args.limit, 10)]
     work = Path(tempfile.mkdtemp(prefix="qplan-ray-bench-"))
@@ -83,7 +86,7 @@ def main() -> None:
     try:
         local_wall, _ = bench(problems, work / "local", executor="local", jobs=2)
         print(f"local --jobs 2: {len(problems)} runs of {PLANNER} in {local_wall:.1f} s", flush=True)
-        with ray_cluster(cpus=2) as address:
+        with ray_cluster(cpus=2, address=args.ray_address) as address:
             ray_wall, outcome = bench(problems, work / "ray", executor="ray", ray_address=address, jobs=0)
         same = comparable(work / "local" / "results.jsonl") == comparable(work / "ray" / "results.jsonl")
         dispatch, back, run, startup = overheads(run_timings(outcome))

@@ -4,19 +4,22 @@ fast runs, and the bench's own cluster stopped mid-bench. Each case must end wit
 ``run.json`` ended, the "kept" count equal to the rows, and a resume that completes with
 exactly one row per run. Only clusters started here are stopped.
 
-    python benchmarks/ray_faults.py [--sigint 20] [--stops 3] [--seed 7] [--smoke]
+    python benchmarks/ray_faults.py [--sigint 20] [--stops 3] [--seed 7] [--ray-address HOST:PORT] [--smoke]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import sys
 import tempfile
 import time
+from contextlib import nullcontext
 from pathlib import Path
+from types import SimpleNamespace
 
-from common import ROOT, options, record
+from common import ROOT, options, ray_address_option, record
 
 sys.path.insert(0, str(ROOT))
 from tests.bench_helpers import problem_folder  # noqa: E402
@@ -29,6 +32,7 @@ def main() -> int:
     parser.add_argument("--sigint", type=int, default=20, help="Ctrl-C trials")
     parser.add_argument("--stops", type=int, default=3, help="cluster-stop trials")
     parser.add_argument("--seed", type=int, default=7)
+    ray_address_option(parser)  # for the Ctrl-C trials; a cluster-stop trial starts (and stops) its own
     args = options(__doc__, parser)
     if args.smoke:  # one Ctrl-C; stopping clusters is the e2e test's (tests/e2e/test_ray_faults.py)
         args.sigint, args.stops = 1, 0
@@ -41,7 +45,8 @@ def main() -> int:
         control = base / "control"
         control.mkdir()
         cases = []
-        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
+        with given_head(args.ray_address) or head_node(cpus=2, object_store_mb=100,
+                                                       env={"PYTHONPATH": str(ROOT)}) as head:
             for n in range(args.sigint):
                 cases.append((f"sigint {n + 1}", lambda n=n: ctrl_c_trial(
                     folder, base / f"sigint{n}", head.address, env_for(head, control), rng, total=8)))
@@ -56,6 +61,16 @@ def main() -> int:
     record("Ray fault trials kept their guarantee", passed, "cases", "trials run",
            ratio=passed / max(1, passed + failed), note=f"{args.sigint} Ctrl-C, {args.stops} cluster stops")
     return 1 if failed else 0
+
+
+def given_head(address: str | None):
+    """The running head ``--ray-address`` names, as ``head_node`` would yield it (left running)."""
+    if not address:
+        return None
+    token = os.environ.get("RAY_AUTH_TOKEN")
+    if not token:
+        sys.exit("--ray-address needs the cluster's token in RAY_AUTH_TOKEN")
+    return nullcontext(SimpleNamespace(address=address, token=token))
 
 
 def report(name: str, case, passed: int, failed: int) -> tuple[int, int]:

@@ -1,10 +1,12 @@
 """Every benchmark script, run at its smoke size, still runs and still prints its figures.
 
 The scripts run as child processes, each in a temporary folder of its own (working directory,
-TMPDIR, QPLAN_HOME and figures file), so they can run side by side under pytest-xdist. A
-script that raises, prints a traceback, or records no figure fails its test: a refactor that
-breaks a benchmark breaks `make test`. The script runs are marked slow (each is a child Python
-importing qplan's dependencies) but are part of the normal suite, as every slow test is.
+TMPDIR, QPLAN_HOME and figures file), so they can run side by side under pytest-xdist. Each
+child is forked from one runner that has imported litellm and pddlgym once (tests/smoke_runner.py),
+as importing litellm takes seconds; the Ray ones share one head node, as the full benchmarks
+each start their own. A script that raises, prints a traceback, or records no figure fails its
+test: a refactor that breaks a benchmark breaks `make test`. The script runs are marked slow
+but are part of the normal suite, as every slow test is.
 """
 
 from __future__ import annotations
@@ -18,12 +20,15 @@ from pathlib import Path
 
 import pytest
 
+from tests.ray_head import head_node
+from tests.smoke_runner import Runner
+
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "benchmarks"
 SHARED = ROOT.parent / "shared"
 TOOLS = {"common.py", "run_all.py", "compare.py"}  # not benchmarks themselves; tested below
 SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if p.name not in TOOLS)
-# These start a Ray head node (10-30 s on 2 cores), so they run in their own slow test.
+# These need a Ray head node (the fixture's, 10-30 s to start on 2 cores), so they run in their own slow test.
 RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"], "ray_faults.py": []}
 LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
 # Scripts whose input is the paper's data in ../shared (absent from a bare clone).
@@ -31,16 +36,30 @@ NEEDS_SHARED = {"classical_planbench.py", "paper_boomerang_replay.py", "paper_re
                 "planbench_compare.py", "autotos_comparison.py"}
 
 
-def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH,
-              timeout: float = 300) -> tuple[str, list[dict]]:
+@pytest.fixture(scope="module")
+def runner():
+    started = Runner({**os.environ, "PYTHONPATH": str(ROOT)})
+    yield started
+    started.close()
+
+
+@pytest.fixture(scope="module")
+def ray_head():
+    """One head for every Ray benchmark here, as ``common.ray_cluster`` would start it."""
+    pytest.importorskip("ray", reason="the ray extra is not installed")
+    with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
+        yield head
+
+
+def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH, runner: Runner,
+              timeout: float = 300, env: dict[str, str] | None = None) -> tuple[str, list[dict]]:
     if script in NEEDS_SHARED and not (SHARED / "planbench").is_dir():
         pytest.skip(f"{script} reads ../shared (PlanBench, the paper's runs), absent beside this checkout")
     figures = tmp_path / "figures.jsonl"
     (tmp_path / "tmp").mkdir()
-    env = {**os.environ, "QPLAN_BENCH_FIGURES": str(figures), "QPLAN_HOME": str(tmp_path / "home"),
+    env = {**os.environ, **(env or {}), "QPLAN_BENCH_FIGURES": str(figures), "QPLAN_HOME": str(tmp_path / "home"),
            "TMPDIR": str(tmp_path / "tmp"), "PYTHONPATH": os.pathsep.join([str(ROOT), str(BENCH)])}
-    done = subprocess.run([sys.executable, str(folder / script), "--smoke", *extra], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=timeout)
+    done = runner.run(folder / script, ["--smoke", *extra], cwd=tmp_path, env=env, timeout=timeout)
     assert done.returncode == 0, f"{script} --smoke exited {done.returncode}:\n{done.stderr[-3000:]}"
     assert "Traceback" not in done.stderr, done.stderr[-3000:]
     rows = [json.loads(line) for line in figures.read_text().splitlines()] if figures.exists() else []
@@ -76,8 +95,8 @@ REQUIRED = {
 
 @pytest.mark.slow  # 1-15 s each: a child Python importing qplan, pddlgym or litellm
 @pytest.mark.parametrize("script", [s for s in SCRIPTS if s not in RAY or s in LOCAL_ARGS])
-def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
-    stdout, rows = run_smoke(tmp_path, script, *LOCAL_ARGS.get(script, []))
+def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, script):
+    stdout, rows = run_smoke(tmp_path, script, *LOCAL_ARGS.get(script, []), runner=runner)
     check_figures(stdout, rows)
     assert all(r["smoke"] for r in rows)
     missing = set(REQUIRED.get(script, [])) - {r["name"] for r in rows}
@@ -86,9 +105,9 @@ def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("script", sorted(RAY))
-def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, script):
-    pytest.importorskip("ray", reason="the ray extra is not installed")
-    stdout, rows = run_smoke(tmp_path, script, *RAY[script])
+def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, ray_head, script):
+    stdout, rows = run_smoke(tmp_path, script, *RAY[script], "--ray-address", ray_head.address, runner=runner,
+                             env={"RAY_AUTH_TOKEN": ray_head.token})
     check_figures(stdout, rows)
 
 
@@ -146,18 +165,18 @@ def test_every_script_takes_smoke_and_uses_the_shared_module():
         assert "record(" in text, f"{script} records no figure"
 
 
-def test_a_script_that_raises_fails_its_smoke_run(tmp_path):
+def test_a_script_that_raises_fails_its_smoke_run(tmp_path, runner):
     probe = tmp_path / "probe"
     probe.mkdir()
     (probe / "broken.py").write_text("from common import options, record\noptions(None)\n"
                                      "raise AttributeError('gone')\n")
     with pytest.raises(AssertionError, match="AttributeError: gone"):
-        run_smoke(tmp_path, "broken.py", folder=probe)
+        run_smoke(tmp_path, "broken.py", folder=probe, runner=runner)
 
 
-def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path):
+def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path, runner):
     probe = tmp_path / "probe"
     probe.mkdir()
     (probe / "quiet.py").write_text("from common import options\noptions(None)\nprint('42 per second')\n")
     with pytest.raises(AssertionError, match="recorded no figure"):
-        run_smoke(tmp_path, "quiet.py", folder=probe)
+        run_smoke(tmp_path, "quiet.py", folder=probe, runner=runner)
