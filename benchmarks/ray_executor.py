@@ -80,7 +80,8 @@ def main() -> None:
     parser.add_argument("--limit", type=int, default=None, help="only the first N problems")
     ray_address_option(parser)
     args = options(__doc__, parser)
-    problems = planbench_blocksworld()[: size(args.limit, 10)]
+    # --smoke: four runs, two on each of the two workers, so a dispatch gap is still measured
+    problems = planbench_blocksworld()[: size(args.limit, 4)]
     work = Path(tempfile.mkdtemp(prefix="qplan-ray-bench-"))
     os.environ["QPLAN_HOME"] = str(work / "home")
     try:

@@ -19,7 +19,7 @@ from contextlib import nullcontext
 from pathlib import Path
 from types import SimpleNamespace
 
-from common import ROOT, options, ray_address_option, record
+from common import ROOT, options, ray_address_option, record, size
 
 sys.path.insert(0, str(ROOT))
 from tests.bench_helpers import problem_folder  # noqa: E402
@@ -41,7 +41,9 @@ def main() -> int:
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="qplan-ray-faults-") as tmp:
         base = Path(tmp)
-        folder = problem_folder(base, count=4)
+        count = size(4, 2)  # --smoke: two problems still leave runs in flight at the Ctrl-C
+        total = 2 * count  # io and classical on each (ray_fault_helpers.bench_args)
+        folder = problem_folder(base, count=count)
         control = base / "control"
         control.mkdir()
         cases = []
@@ -49,12 +51,12 @@ def main() -> int:
                                                        env={"PYTHONPATH": str(ROOT)}) as head:
             for n in range(args.sigint):
                 cases.append((f"sigint {n + 1}", lambda n=n: ctrl_c_trial(
-                    folder, base / f"sigint{n}", head.address, env_for(head, control), rng, total=8)))
+                    folder, base / f"sigint{n}", head.address, env_for(head, control), rng, total=total)))
             for name, case in cases:
                 passed, failed = report(name, case, passed, failed)
         for n in range(args.stops):
             passed, failed = report(f"cluster stopped {n + 1}",
-                                    lambda n=n: head_stop_trial(folder, base / f"stop{n}", control, head_node, 8),
+                                    lambda n=n: head_stop_trial(folder, base / f"stop{n}", control, head_node, total),
                                     passed, failed)
     print(f"ray faults: {time.perf_counter() - started:.0f} s")
     print(f"{passed} passed, {failed} failed")

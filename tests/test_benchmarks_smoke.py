@@ -103,14 +103,6 @@ def test_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, s
     assert not missing, f"{script} did not record {sorted(missing)}:\n{stdout[-3000:]}"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("script", sorted(RAY))
-def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, ray_head, script):
-    stdout, rows = run_smoke(tmp_path, script, *RAY[script], "--ray-address", ray_head.address, runner=runner,
-                             env={"RAY_AUTH_TOKEN": ray_head.token})
-    check_figures(stdout, rows)
-
-
 def test_every_script_is_in_the_driver_list():
     listed = {line.split('"')[1] for line in (BENCH / "run_all.py").read_text().splitlines()
               if line.strip().startswith('("') and '.py"' in line}
@@ -180,3 +172,12 @@ def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path, runner):
     (probe / "quiet.py").write_text("from common import options\noptions(None)\nprint('42 per second')\n")
     with pytest.raises(AssertionError, match="recorded no figure"):
         run_smoke(tmp_path, "quiet.py", folder=probe, runner=runner)
+
+
+# Last in the file, so the module's Ray head stops as soon as they are done.
+@pytest.mark.slow
+@pytest.mark.parametrize("script", sorted(RAY))
+def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, ray_head, script):
+    stdout, rows = run_smoke(tmp_path, script, *RAY[script], "--ray-address", ray_head.address, runner=runner,
+                             env={"RAY_AUTH_TOKEN": ray_head.token})
+    check_figures(stdout, rows)
