@@ -127,10 +127,10 @@ def _capture(monkeypatch):
     seen = {}
     original = plots._save
 
-    def save(fig, out, name):
+    def save(fig, out, name, *formats):
         fig.canvas.draw()
         seen[name] = fig.axes[0]
-        return original(fig, out, name)
+        return original(fig, out, name, *formats)
 
     monkeypatch.setattr(plots, "_save", save)
     return seen
@@ -190,8 +190,14 @@ def html_report(tmp_path, rows=MIXED):
     return page
 
 
-def test_html_page_has_run_details_column_key_paper_rows_and_captions(tmp_path):
-    text = html_report(tmp_path).read_text()
+@pytest.fixture(scope="module")
+def mixed_page(tmp_path_factory):
+    """The report of MIXED with the paper's rows, drawn once for the tests that read or render it."""
+    return html_report(tmp_path_factory.mktemp("mixed-report"))
+
+
+def test_html_page_has_run_details_column_key_paper_rows_and_captions(mixed_page):
+    text = mixed_page.read_text()
     assert "qplan bench domains/blocksworld/problems --planner boomerang" in text
     assert "2026-12-15T08:00:00" in text and "0, 1" in text and "local/gemma3-270m" in text
     assert "litellm 1.2.3" in text and "20 world-model queries" in text
@@ -226,9 +232,9 @@ def _pixels_like(image, colour: str, tolerance: float = 0.08) -> int:
 
 
 @pytest.mark.slow
-def test_html_report_renders_with_its_figures_in_headless_chromium(tmp_path):
+def test_html_report_renders_with_its_figures_in_headless_chromium(mixed_page, tmp_path):
     browser = _chromium()
-    page = html_report(tmp_path)
+    page = mixed_page
     shot = _screenshot(browser, page, tmp_path / "report.png")
     shutil.copyfile(tmp_path / "report.png", tmp_path.parent / "report-screenshot.png")
     # Boomerang's and ToI-DFS's colours appear only inside the figures.
@@ -266,12 +272,13 @@ def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(t
 
 
 @pytest.mark.slow
-def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(tmp_path):
+def test_the_budget_figure_mentions_the_paper_stars_only_when_drawn(mixed_page, tmp_path):
     folder = write_run(tmp_path, MIXED, MANIFEST)
-    for extra, stars in (([], False), (["--reference", "paper"], True)):
-        page = tmp_path / f"report{len(extra)}.html"
-        assert runner.invoke(app, ["report", str(folder), "--html", str(page), *extra]).exit_code == 0
-        assert ("stars mark the paper" in page.read_text()) is stars
+    page = tmp_path / "report0.html"
+    assert runner.invoke(app, ["report", str(folder), "--html", str(page)]).exit_code == 0
+    assert "stars mark the paper" not in page.read_text()
+    # The same runs with --reference paper: the page the module drew once.
+    assert "stars mark the paper" in mixed_page.read_text()
 
 
 @pytest.mark.slow

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 from pathlib import Path
 from typing import Annotated
@@ -145,12 +146,16 @@ def report(
         from qplan.bench.report.reference import recorded_curves
 
         recorded = recorded_curves(paper_runs) if (with_reference and paper_runs) else None
-        folder = plots if plots is not None else Path(tempfile.mkdtemp(prefix="qplan-plots-"))
-        images = write_plots(results, folder, reference=with_reference, recorded=recorded)
-        if plots is not None:
-            typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
-        if html_file is not None:
-            from qplan.core.files import write_atomic
+        with contextlib.ExitStack() as stack:
+            # The page alone inlines only the PNG files: no SVG drawn, and no folder left behind.
+            folder = plots if plots is not None else Path(stack.enter_context(
+                tempfile.TemporaryDirectory(prefix="qplan-plots-")))
+            images = write_plots(results, folder, reference=with_reference, recorded=recorded,
+                                 formats=("png", "svg") if plots is not None else ("png",))
+            if plots is not None:
+                typer.echo(f"wrote {len(images)} figures to {plots}", err=True)
+            if html_file is not None:
+                from qplan.core.files import write_atomic
 
-            write_atomic(html_file, html_page(rows, images, with_reference, extra=section, details=details))
-            typer.echo(f"wrote {html_file}", err=True)
+                write_atomic(html_file, html_page(rows, images, with_reference, extra=section, details=details))
+                typer.echo(f"wrote {html_file}", err=True)

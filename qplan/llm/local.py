@@ -153,5 +153,8 @@ def local_model(name: str) -> LocalModel:
                 path = Path(name).expanduser()
                 if path.suffix != ".gguf" or not path.is_file():
                     raise UsageError(f"local model {name!r}: expected {BUNDLED} or the path of a .gguf file")
-            _models[name] = LocalModel(path)
+            # One copy of the weights per file, whichever name asked for it (local/gemma3-270m and
+            # local/<its path> are one model): loading it again costs seconds and its memory again.
+            same = next((m for m in _models.values() if m.path.resolve() == path.resolve()), None)
+            _models[name] = same or LocalModel(path)
         return _models[name]

@@ -58,8 +58,11 @@ def _label(planner: str, model: str, n: int) -> str:
     return (planner if model == "-" else f"{planner} ({model})") + f", n={n}"
 
 
-def _save(fig, out: Path, name: str) -> list[Path]:
-    paths = [out / f"{name}.png", out / f"{name}.svg"]
+FORMATS = ("png", "svg")
+
+
+def _save(fig, out: Path, name: str, formats: tuple[str, ...] = FORMATS) -> list[Path]:
+    paths = [out / f"{name}.{kind}" for kind in formats]
     for path in paths:
         # Fixed metadata keeps the files identical from one run to the next; a temporary file
         # renamed into place keeps a full disk from leaving a 0-byte figure.
@@ -82,7 +85,10 @@ def _integer_axis(axis) -> None:
 
 
 def write_plots(results: list[RunResult], out: Path, reference: bool = False,
-                recorded: dict[str, list[tuple[int, float]]] | None = None) -> list[Path]:
+                recorded: dict[str, list[tuple[int, float]]] | None = None,
+                formats: tuple[str, ...] = FORMATS) -> list[Path]:
+    """Every figure as each of ``formats``; the HTML page alone needs only the PNG files, and
+    drawing the SVG too costs about as much again."""
     plt = _pyplot()
     out.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
@@ -92,14 +98,14 @@ def write_plots(results: list[RunResult], out: Path, reference: bool = False,
     for domain, runs in sorted(by_domain.items()):
         groups = grouped(runs)
         slug = domain.replace("/", "_")
-        written += _success_vs_budget(plt, out, slug, domain, groups, reference, recorded)
-        written += _histogram(plt, out, slug, domain, runs, groups)
-        written += _by_length(plt, out, slug, domain, groups)
-        written += _tokens(plt, out, slug, domain, groups)
+        written += _success_vs_budget(plt, out, slug, domain, groups, reference, recorded, formats)
+        written += _histogram(plt, out, slug, domain, runs, groups, formats)
+        written += _by_length(plt, out, slug, domain, groups, formats)
+        written += _tokens(plt, out, slug, domain, groups, formats)
     return written
 
 
-def _success_vs_budget(plt, out, slug, domain, groups, reference, recorded) -> list[Path]:
+def _success_vs_budget(plt, out, slug, domain, groups, reference, recorded, formats=FORMATS) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.2, 4.2))
     top = max((r.budget or max(r.wmq for r in g) or 1) for g in groups.values() for r in g)
     drawn_paper: set[str] = set()
@@ -139,12 +145,12 @@ def _success_vs_budget(plt, out, slug, domain, groups, reference, recorded) -> l
     ax.set_title(f"{domain}: success within budget")
     ax.grid(alpha=0.3)
     _legend(ax)
-    paths = _save(fig, out, f"{slug}-success-vs-budget")
+    paths = _save(fig, out, f"{slug}-success-vs-budget", formats)
     plt.close(fig)
     return paths
 
 
-def _histogram(plt, out, slug, domain, runs, groups) -> list[Path]:
+def _histogram(plt, out, slug, domain, runs, groups, formats=FORMATS) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.2, 4.2))
     budget = max((r.budget or 0) for r in runs) or max(r.wmq for r in runs) or 1
     failed_at = budget + 2  # a separate bar, one gap right of the largest budget
@@ -170,12 +176,12 @@ def _histogram(plt, out, slug, domain, runs, groups) -> list[Path]:
     ax.set_title(f"{domain}: WMQ per run")
     ax.grid(alpha=0.3, axis="y")
     _legend(ax)
-    paths = _save(fig, out, f"{slug}-wmq-histogram")
+    paths = _save(fig, out, f"{slug}-wmq-histogram", formats)
     plt.close(fig)
     return paths
 
 
-def _by_length(plt, out, slug, domain, groups) -> list[Path]:
+def _by_length(plt, out, slug, domain, groups, formats=FORMATS) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.2, 4.2))
     lengths: set[int] = set()
     count = len(groups)
@@ -203,12 +209,12 @@ def _by_length(plt, out, slug, domain, groups) -> list[Path]:
     ax.set_title(f"{domain}: success by optimal plan length" + ("" if lengths else " (no optimal lengths known)"))
     ax.grid(alpha=0.3)
     _legend(ax)
-    paths = _save(fig, out, f"{slug}-success-by-length")
+    paths = _save(fig, out, f"{slug}-success-by-length", formats)
     plt.close(fig)
     return paths
 
 
-def _tokens(plt, out, slug, domain, groups) -> list[Path]:
+def _tokens(plt, out, slug, domain, groups, formats=FORMATS) -> list[Path]:
     using = [(key, group) for key, group in groups.items() if any(r.llm_calls for r in group)]
     if not using:
         return []
@@ -226,6 +232,6 @@ def _tokens(plt, out, slug, domain, groups) -> list[Path]:
     ax.set_title(f"{domain}: tokens per run (hatched: completion)")
     ax.grid(alpha=0.3, axis="y")
     _legend(ax)
-    paths = _save(fig, out, f"{slug}-tokens")
+    paths = _save(fig, out, f"{slug}-tokens", formats)
     plt.close(fig)
     return paths
