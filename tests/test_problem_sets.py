@@ -6,10 +6,9 @@ import pytest
 from qplan.core.fastdownward import run_fd
 from qplan.core.plans import check_plan
 from qplan.domains.load import load_problem
-from qplan.domains.pddl.world import PDDLWorld
 from qplan.domains.problemset import generate_set
 from tests.conftest import DOMAINS
-from tests.search_helpers import shortest_plan, strips_successor
+from tests.search_helpers import strips_shortest_plan
 
 SETS = {"blocksworld": 100, "grippers": 100, "logistics": 100, "gripper": 100}
 
@@ -56,21 +55,9 @@ def test_optimal_lengths_agree_with_breadth_first_search(domain):
     problems = meta(domain)["problems"]
     for name in list(problems)[:8]:
         world = load_problem(DOMAINS / domain / "problems" / name).world
-        plan = shortest_plan(_pure(world))
+        plan = strips_shortest_plan(world)
         assert plan is not None and len(plan) == problems[name]["optimal_length"], name
-
-
-def _pure(world: PDDLWorld):
-    """The same world with our own STRIPS successor, so BFS does not wait on pddlgym."""
-
-    class Pure:
-        def __getattr__(self, item):
-            return getattr(world, item)
-
-        def step(self, state, action):
-            return strips_successor(world, state, action)
-
-    return Pure()
+        assert check_plan(world, plan).valid, name  # and pddlgym's transitions agree it works
 
 
 def test_generation_is_deterministic_and_reproduces_the_shipped_set(tmp_path):
