@@ -37,22 +37,24 @@ def test_validator_agrees_with_val_on_every_recorded_plan(planbench):
             record = json.loads(line)
             rows.append((filename, planbench / folder / record["instance"], record))
     assert len(rows) == 13_780
-    by_problem: dict = {}
-    for row in rows:
-        by_problem.setdefault(row[1], []).append(row)
+    # The same plan for the same problem gets the same verdict from either validator, so each
+    # distinct (problem, plan) pair is checked once and its verdicts are given to all its rows.
+    plans = {row[1]: {} for row in rows}
+    for _, path, record in rows:
+        plans[path].setdefault(tuple(parse_plan(record["plan"]).actions), None)
 
     def check(path):
         problem = load_problem(path)
-        group = by_problem[path]
-        plans = [parse_plan(record["plan"]).actions for _, _, record in group]
-        ours = [check_plan(problem.world, actions).valid for actions in plans]
-        # One plan per run of Validate: given several plan files, VAL's verdicts on later plans
-        # were seen to differ from checking each alone.
-        val = [run_val(problem.domain_path, problem.problem_path, actions).valid for actions in plans]
-        return [(f, r, o, v) for (f, _, r), o, v in zip(group, ours, val, strict=True)]
+        for actions in plans[path]:
+            # One plan per run of Validate: given several plan files, VAL's verdicts on later plans
+            # were seen to differ from checking each alone.
+            plans[path][actions] = (check_plan(problem.world, list(actions)).valid,
+                                    run_val(problem.domain_path, problem.problem_path, list(actions)).valid)
 
     with ThreadPoolExecutor(max_workers=4) as pool:
-        outcomes = [o for batch in pool.map(check, sorted(by_problem)) for o in batch]
+        list(pool.map(check, sorted(plans)))
+    assert sum(map(len, plans.values())) > 9000  # duplicates are a third of the rows, not most
+    outcomes = [(f, r, *plans[path][tuple(parse_plan(r["plan"]).actions)]) for f, path, r in rows]
     disagreements = [(f, r["instance"], r["model"]) for f, r, ours, val in outcomes if ours != val]
     assert disagreements == []
     recorded_off = {(f, r["instance"], r["model"]) for f, r, _, val in outcomes if val != r["val_valid"]}

@@ -325,6 +325,7 @@ def ground(domain: Domain, problem: Problem, clock: Clock | None = None) -> list
 
     reachable: set[Atom] = set(problem.init)
     operators: dict[str, Operator] = {}
+    done: set[tuple[str, ...]] = set()
     changed = True
     while changed:
         changed = False
@@ -334,6 +335,10 @@ def ground(domain: Domain, problem: Problem, clock: Clock | None = None) -> list
                 tried += 1
                 if tried % _CHECK_EVERY == 0:
                     clock.check(what, f"{len(operators):,} actions grounded")
+                key = (schema.name, *(binding[v] for v, _ in schema.params))
+                if key in done:  # found again in a later round: nothing new
+                    continue
+                done.add(key)
                 op = _instantiate(schema, binding)
                 if op.text in operators:
                     continue
@@ -352,30 +357,49 @@ def _index(facts: set[Atom]) -> dict[str, list[Atom]]:
 
 
 def _bindings(schema: Schema, index: dict[str, list[Atom]], by_type: dict[str, list[str]]):
+    """Every binding of the schema's variables that makes all its preconditions facts of
+    ``index``, by joining the preconditions one at a time.
+
+    Each precondition looks its facts up by the values already fixed (constants and variables
+    bound by earlier preconditions), so a join step touches only facts that fit.
+    """
     types = dict(schema.params)
     allowed = {v: set(by_type.get(t, ())) for v, t in schema.params}
     # Most selective preconditions first keeps the join small.
     pre = sorted(schema.pre, key=lambda a: len(index.get(a[0], ())))
+    steps = []
+    bound: set[str] = set()
+    for atom in pre:
+        fixed, new, same = [], [], []  # (position, term), (position, variable), (position, earlier position)
+        first: dict[str, int] = {}
+        for pos, term in enumerate(atom[1:], start=1):
+            if not term.startswith("?") or term in bound:
+                fixed.append((pos, term))
+            elif term in first:
+                same.append((pos, first[term]))
+            else:
+                first[term] = pos
+                new.append((pos, term))
+        table: dict[tuple[str, ...], list[Atom]] = {}
+        for fact in index.get(atom[0], ()):
+            if len(fact) != len(atom):
+                continue
+            if all(fact[p] == fact[q] for p, q in same) and all(fact[p] in allowed[v] for p, v in new):
+                table.setdefault(tuple(fact[p] for p, _ in fixed), []).append(fact)
+        steps.append((fixed, new, table))
+        bound.update(first)
+    free = [v for v, _ in schema.params if v not in bound]
 
     def extend(i: int, binding: dict[str, str]):
-        if i == len(pre):
-            free = [v for v, _ in schema.params if v not in binding]
+        if i == len(steps):
             yield from _free(free, binding, by_type, types)
             return
-        atom = pre[i]
-        for fact in index.get(atom[0], ()):
-            new = dict(binding)
-            ok = True
-            for term, value in zip(atom[1:], fact[1:], strict=True):
-                if term.startswith("?"):
-                    if new.setdefault(term, value) != value or value not in allowed[term]:
-                        ok = False
-                        break
-                elif term != value:
-                    ok = False
-                    break
-            if ok:
-                yield from extend(i + 1, new)
+        fixed, new, table = steps[i]
+        for fact in table.get(tuple(binding.get(t, t) for _, t in fixed), ()):
+            grown = dict(binding)
+            for pos, var in new:
+                grown[var] = fact[pos]
+            yield from extend(i + 1, grown)
 
     yield from extend(0, {})
 
