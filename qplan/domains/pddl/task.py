@@ -365,29 +365,22 @@ def _bindings(schema: Schema, index: dict[str, list[Atom]], by_type: dict[str, l
     """
     types = dict(schema.params)
     allowed = {v: set(by_type.get(t, ())) for v, t in schema.params}
-    # Most selective preconditions first keeps the join small.
-    pre = sorted(schema.pre, key=lambda a: len(index.get(a[0], ())))
     steps = []
     bound: set[str] = set()
-    for atom in pre:
-        fixed, new, same = [], [], []  # (position, term), (position, variable), (position, earlier position)
-        first: dict[str, int] = {}
-        for pos, term in enumerate(atom[1:], start=1):
-            if not term.startswith("?") or term in bound:
-                fixed.append((pos, term))
-            elif term in first:
-                same.append((pos, first[term]))
-            else:
-                first[term] = pos
-                new.append((pos, term))
-        table: dict[tuple[str, ...], list[Atom]] = {}
-        for fact in index.get(atom[0], ()):
-            if len(fact) != len(atom):
-                continue
-            if all(fact[p] == fact[q] for p, q in same) and all(fact[p] in allowed[v] for p, v in new):
-                table.setdefault(tuple(fact[p] for p, _ in fixed), []).append(fact)
+    left = list(schema.pre)
+    while left:
+        # Next, a precondition joined to what is bound already, binding few new variables and
+        # having few facts: the join stays small. (Cheap to rank: no pass over the facts.)
+        def rank(k: int):
+            atom = left[k]
+            fresh = {t for t in atom[1:] if t.startswith("?") and t not in bound}
+            linked = len(fresh) < len(atom) - 1
+            return not linked, len(fresh), len(index.get(atom[0], ())), k
+
+        atom = left.pop(min(range(len(left)), key=rank))
+        fixed, new, table = _join_step(atom, bound, allowed, index)
         steps.append((fixed, new, table))
-        bound.update(first)
+        bound.update(var for _, var in new)
     free = [v for v, _ in schema.params if v not in bound]
 
     def extend(i: int, binding: dict[str, str]):
@@ -402,6 +395,28 @@ def _bindings(schema: Schema, index: dict[str, list[Atom]], by_type: dict[str, l
             yield from extend(i + 1, grown)
 
     yield from extend(0, {})
+
+
+def _join_step(atom: Atom, bound: set[str], allowed: dict[str, set[str]], index: dict[str, list[Atom]]):
+    """How one precondition joins after the variables in ``bound``: (the positions looked up
+    by, the variables it binds, its facts grouped by the looked-up values)."""
+    fixed, new, same = [], [], []  # (position, term), (position, variable), (position, earlier position)
+    first: dict[str, int] = {}
+    for pos, term in enumerate(atom[1:], start=1):
+        if not term.startswith("?") or term in bound:
+            fixed.append((pos, term))
+        elif term in first:
+            same.append((pos, first[term]))
+        else:
+            first[term] = pos
+            new.append((pos, term))
+    table: dict[tuple[str, ...], list[Atom]] = {}
+    for fact in index.get(atom[0], ()):
+        if len(fact) != len(atom):
+            continue
+        if all(fact[p] == fact[q] for p, q in same) and all(fact[p] in allowed[v] for p, v in new):
+            table.setdefault(tuple(fact[p] for p, _ in fixed), []).append(fact)
+    return fixed, new, table
 
 
 def _free(free: list[str], binding: dict[str, str], by_type, types):
