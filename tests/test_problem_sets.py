@@ -1,9 +1,12 @@
 import json
+import os
+import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from qplan.core.fastdownward import run_fd
+from qplan.core.fastdownward import driver_path, search_config
 from qplan.core.plans import check_plan
 from qplan.domains.load import load_problem
 from qplan.domains.problemset import generate_set
@@ -36,16 +39,38 @@ def test_shipped_set_is_complete_and_its_recorded_plans_are_optimal_length_and_v
 
 @pytest.mark.slow
 @pytest.mark.parametrize("domain", SETS)
-def test_shipped_optimal_lengths_match_fast_downward(domain):
+def test_shipped_optimal_lengths_match_fast_downward(domain, tmp_path):
+    """Fast Downward's A* with LM-cut (run_fd's search), its translator run once for the whole
+    set: starting Python and importing the translator cost more than translating a problem."""
     problems = meta(domain)["problems"]
     folder = DOMAINS / domain / "problems"
+    bin_dir = driver_path().parent / "builds" / "release" / "bin"
+    sas = {name: tmp_path / f"{name}.sas" for name in problems}
+    triples = [str(a) for name in problems for a in (DOMAINS / domain / "domain.pddl", folder / name, sas[name])]
+    subprocess.run([sys.executable, "-c", _TRANSLATE_ALL, *triples], check=True, env={**os.environ, "PYTHONPATH": str(bin_dir)},
+                   stdout=subprocess.DEVNULL, timeout=600)
 
     def fd_length(name: str) -> int:
-        return len(run_fd(DOMAINS / domain / "domain.pddl", folder / name, "astar", "lmcut").plan)
+        plan = tmp_path / f"{name}.plan"
+        with sas[name].open() as task:
+            subprocess.run([str(bin_dir / "downward"), "--search", search_config("astar", "lmcut"),
+                            "--internal-plan-file", str(plan)], stdin=task, stdout=subprocess.DEVNULL, check=True,
+                           timeout=300)
+        return sum(1 for line in plan.read_text().splitlines() if line.startswith("("))
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         found = dict(zip(problems, pool.map(fd_length, problems), strict=True))
     assert found == {name: entry["optimal_length"] for name, entry in problems.items()}
+
+
+# Fast Downward's translator, in one interpreter for many tasks; arguments: domain, problem, output.
+_TRANSLATE_ALL = """
+import sys
+from fast_downward.translate import main, options
+for domain, problem, out in zip(*[iter(sys.argv[1:])] * 3):
+    options.set_options([domain, problem, "--sas-file", out])
+    main.main()
+"""
 
 
 @pytest.mark.slow
