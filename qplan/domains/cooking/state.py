@@ -8,7 +8,7 @@ count. Everything is kept in sorted tuples so equal states hash equally.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cache
 
 STATION_TYPES = ("table", "stove", "board", "fryer", "sink")
@@ -18,6 +18,7 @@ CUTTABLE = ("lettuce", "onion", "tomato")
 COOK_STEPS = 4  # the cook step itself and three more
 CUTS = 3
 READABLE = {"topbun": "top bun", "bottombun": "bottom bun"}
+_SAME = object()  # a field left as it is (None is a value: an empty hand)
 
 
 @cache
@@ -92,22 +93,31 @@ class CookingState:
         return sorted(found + ([self.holding] if self.holding else []))
 
     # -- changing (each returns a new state) -------------------------------------
-    def with_stack(self, station: str, items: tuple[str, ...]) -> CookingState:
-        return replace(self, stacks=tuple((s, items if s == station else old) for s, old in self.stacks))
+    def but(self, *, at=_SAME, holding=_SAME, stacks=_SAME, timers=_SAME) -> CookingState:
+        """This state with the named fields changed: ``dataclasses.replace`` without its per-call
+        look at the fields, which the cooking search pays millions of times."""
+        return CookingState(self.robot, self.at if at is _SAME else at, self.holding if holding is _SAME else holding,
+                            self.stacks if stacks is _SAME else stacks, self.timers if timers is _SAME else timers,
+                            self.cuts)
+
+    def with_stack(self, station: str, items: tuple[str, ...], holding=_SAME) -> CookingState:
+        return self.but(stacks=tuple((s, items if s == station else old) for s, old in self.stacks), holding=holding)
 
     def with_timer(self, item: str, stove: str, steps: int) -> CookingState:
         others = tuple(t for t in self.timers if t[0] != item)
-        return replace(self, timers=tuple(sorted(others + ((item, stove, steps),))))
+        return self.but(timers=tuple(sorted(others + ((item, stove, steps),))))
 
     def with_cut(self, item: str) -> CookingState:
         counts = dict(self.cuts)
         counts[item] = counts.get(item, 0) + 1
-        return replace(self, cuts=tuple(sorted(counts.items())))
+        return CookingState(self.robot, self.at, self.holding, self.stacks, self.timers, tuple(sorted(counts.items())))
 
     def tick(self) -> CookingState:
         """Advance every running timer whose item sits directly on its stove."""
+        if not self.timers:
+            return self  # nothing cooks: the same value
         timers = []
         for item, stove, steps in self.timers:
             running = steps < COOK_STEPS and self.stack(stove)[:1] == (item,)
             timers.append((item, stove, steps + 1 if running else steps))
-        return replace(self, timers=tuple(timers))
+        return self.but(timers=tuple(timers))

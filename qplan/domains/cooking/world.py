@@ -11,7 +11,8 @@ from __future__ import annotations
 import itertools
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from qplan.core.errors import ActionSyntaxError, InvalidAction
@@ -75,7 +76,7 @@ class CookingWorld:
         self._by_type: dict[str, list[str]] = {}
         for obj in sorted(self._objects):
             self._by_type.setdefault(kind(obj), []).append(obj)
-        self._last_valid: tuple[CookingState | None, frozenset[str]] = (None, frozenset())
+        self._last_valid: tuple[CookingState | None, tuple[str, ...], frozenset[str]] = (None, (), frozenset())
         self._parsed: dict[str, tuple[str, tuple[str, ...]]] = {}
 
     # -- WorldModel protocol --------------------------------------------------------
@@ -95,6 +96,19 @@ class CookingWorld:
         return [f"{f.predicate}({','.join(f.args)})" for f in self.task.goal if not self.holds(state, f, best)]
 
     def valid_actions(self, state: CookingState) -> Sequence[str]:
+        return self._remembered(state)[1]
+
+    def _remembered(self, state: CookingState) -> tuple[CookingState | None, tuple[str, ...], frozenset[str]]:
+        """The valid actions of ``state``, kept for the last state asked about: a search asks
+        for them just before it steps with each."""
+        remembered = self._last_valid
+        if remembered[0] is not state and remembered[0] != state:
+            actions = self._valid_actions(state)
+            remembered = (state, actions, frozenset(actions))
+            self._last_valid = remembered
+        return remembered
+
+    def _valid_actions(self, state: CookingState) -> tuple[str, ...]:
         out: list[str] = []
         robot, here = state.robot, state.at
         for station, _ in state.stacks:
@@ -128,23 +142,21 @@ class CookingWorld:
         raise ActionSyntaxError(f"cannot read {text.strip()!r} as a cooking action")
 
     def step(self, state: CookingState, action: str) -> CookingState:
-        if self._last_valid[0] != state:
-            self._last_valid = (state, frozenset(self.valid_actions(state)))
-        if action not in self._last_valid[1]:
+        if action not in self._remembered(state)[2]:
             raise InvalidAction(self._why(state, action))
         name, args = self._split(action)
         if name == "move":
-            state = replace(state, at=args[2])
+            state = state.but(at=args[2])
         elif name == "pick":
-            state = replace(state.with_stack(args[1], ()), holding=args[0])
+            state = state.with_stack(args[1], (), holding=args[0])
         elif name == "place":
-            state = replace(state.with_stack(args[1], (args[0],)), holding=None)
+            state = state.with_stack(args[1], (args[0],), holding=None)
         elif name == "stack":
             station = state.station_of(args[1])
-            state = replace(state.with_stack(station, state.stack(station) + (args[0],)), holding=None)
+            state = state.with_stack(station, state.stack(station) + (args[0],), holding=None)
         elif name == "unstack":
             station = state.station_of(args[0])
-            state = replace(state.with_stack(station, state.stack(station)[:-1]), holding=args[0])
+            state = state.with_stack(station, state.stack(station)[:-1], holding=args[0])
         elif name == "cook":
             if not state.cooked(args[0]):
                 state = state.with_timer(args[0], args[1], 0)
@@ -293,11 +305,17 @@ class CookingWorld:
 
     def bindings(self):
         """Every binding of the goal's placeholders to distinct objects of their types."""
+        for binding in self._all_bindings:
+            yield dict(binding)
+
+    @cached_property
+    def _all_bindings(self) -> tuple[dict[str, str], ...]:
+        # The objects never change, so neither do the bindings; the search asks for them per state.
         types = self._types()
         holes = self._placeholders()
-        for choice in itertools.product(*(types.get(h.split("#")[0], []) for h in holes)):
-            if len(set(choice)) == len(choice):
-                yield dict(zip(holes, choice, strict=True))
+        return tuple(dict(zip(holes, choice, strict=True))
+                     for choice in itertools.product(*(types.get(h.split("#")[0], []) for h in holes))
+                     if len(set(choice)) == len(choice))
 
     def _best_partial(self, state: CookingState) -> dict[str, str]:
         """The binding that satisfies the most goal facts, to say which are unmet."""
