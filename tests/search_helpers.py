@@ -42,7 +42,7 @@ def strips_shortest_plan(world) -> list[str] | None:
 
     States are bit sets of fact numbers, and each operator is filed under the precondition
     fact most operators share, so a state tries only the groups whose key fact it holds:
-    the same search as ``shortest_plan`` on ``strips_successor``, some twenty times faster.
+    the same search as ``shortest_plan`` on ``strips_successor``, about ten times faster.
     """
     number: dict = {}
 
