@@ -54,12 +54,26 @@ def _computed_optimal_length(problem: Path) -> int | None:
         return None
 
 
+# path -> (the file's bytes, what they parse to): a bench or replay loads many problems that
+# share one lengths file; it is read every time (an edit is seen) but parsed only when it changed.
+_parsed_json: dict[str, tuple[bytes, dict]] = {}
+
+
 def _read_json(path: Path) -> dict:
+    """The file's JSON object (read-only: the parse is shared between callers)."""
     try:
-        data = json.loads(path.read_text())
+        raw = path.read_bytes()
+        known = _parsed_json.get(str(path))
+        if known is not None and known[0] == raw:
+            return known[1]
+        data = json.loads(raw.decode("utf-8"))
     except (OSError, ValueError) as exc:
         raise InputFileError(f"cannot read {path}: {exc}") from exc
-    return data if isinstance(data, dict) else {}
+    data = data if isinstance(data, dict) else {}
+    if len(_parsed_json) >= 32:
+        _parsed_json.clear()
+    _parsed_json[str(path)] = (raw, data)
+    return data
 
 
 def load_problem(problem: str | Path, domain: str | Path | None = None, world: str = "auto",

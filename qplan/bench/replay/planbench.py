@@ -20,6 +20,7 @@ from qplan.core.errors import InputFileError, QplanError
 from qplan.core.records import LLMCallEvent, NoteEvent, StepEvent
 from qplan.domains.load import load_problem
 from qplan.llm.planbench_runs import read_results, replies_of
+from qplan.llm.store import Store
 from qplan.planners.planbench import prompts
 
 
@@ -212,7 +213,7 @@ def load_file(path: Path, problems: Path | None) -> tuple[dict, Settings, dict[i
 
 
 def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options: dict | None = None,
-               accounting: str = "unique") -> Replayed:
+               accounting: str = "unique", store: object = None) -> Replayed:
     loaded = load_problem(problem)
     options = dict(options if options is not None else settings.options)
     if options.get("prompt") in ("one_shot", "state_tracking") and "example" not in options:
@@ -221,7 +222,7 @@ def replay_row(path: Path, row: dict, problem: Path, settings: Settings, options
         if isinstance(shown, int) and (problem.parent / f"instance-{shown}.pddl").is_file():
             options["example"] = str(problem.parent / f"instance-{shown}.pddl")
     run = RunOptions(budget=None, max_steps=100, model=f"planbench/{path.resolve()}", cache="off",
-                     accounting=accounting, planner_options=options)
+                     accounting=accounting, planner_options=options, llm_store=store)
     result, trace = run_planner(loaded, settings.planner, run)
     calls = [e for e in trace.events if isinstance(e, LLMCallEvent)]
     steps = [e for e in trace.events if isinstance(e, StepEvent)]
@@ -301,8 +302,10 @@ def replay_results(path: Path, problems: Path | None = None, limit: int | None =
     if instances is not None:
         rows = [r for r in rows if int(r["instance_id"]) in instances]
     rows = rows[:limit]
+    store = Store()  # one connection to the call log for the whole file, not one a row
     return FileReplay(path=path, settings=settings, skipped=skipped,
-                      rows=[replay_row(path, row, files[int(row["instance_id"])], settings, accounting=accounting)
+                      rows=[replay_row(path, row, files[int(row["instance_id"])], settings, accounting=accounting,
+                                       store=store)
                             for row in rows])
 
 

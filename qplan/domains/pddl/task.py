@@ -294,10 +294,23 @@ def parse_problem(text: str, domain: Domain, src: str = "<problem>") -> Problem:
     return Problem(name, domain_name, objects, frozenset(init), goal)
 
 
+# (path, text) -> parsed domain: the problems of a folder share their domain file, which is
+# read each time (an edit is seen) but parsed once.
+_parsed_domains: dict[tuple[str, str], Domain] = {}
+
+
 def load_domain(path: str | Path) -> Domain:
-    domain = parse_domain(read_text(path, "domain"), str(path))
-    domain.path = str(path)
-    return domain
+    text = read_text(path, "domain")
+    parsed = _parsed_domains.get((str(path), text))
+    if parsed is None:
+        parsed = parse_domain(text, str(path))
+        parsed.path = str(path)
+        if len(_parsed_domains) >= 32:
+            _parsed_domains.clear()
+        _parsed_domains[(str(path), text)] = parsed
+    # a copy of its own for each caller; the schemas are frozen
+    return Domain(parsed.name, dict(parsed.types), dict(parsed.constants), dict(parsed.predicates),
+                  dict(parsed.schemas), parsed.typed, parsed.path)
 
 
 def load_problem(path: str | Path, domain: Domain) -> Problem:
@@ -378,21 +391,21 @@ class _Facts:
         return table.get(values, [])
 
 
-def _join_order(first: Atom | None, rest: list[Atom], facts: _Facts) -> list[Atom]:
-    """``first`` (if any), then repeatedly the atom sharing most variables bound so far, the rarer first."""
-    order = [first] if first is not None else []
-    bound = {t for t in (first or ())[1:] if t.startswith("?")}
-    left = list(rest)
+def _join_order(first: int | None, pre: tuple[Atom, ...], ranks: tuple[int, ...]) -> list[Atom]:
+    """Atom ``first`` (if any), then repeatedly the atom sharing most variables bound so far, the
+    one with fewer facts (a lower rank) first."""
+    order = [pre[first]] if first is not None else []
+    bound = {t for t in order[0][1:] if t.startswith("?")} if order else set()
+    left = [i for i in range(len(pre)) if i != first]
     while left:
-        best = min(left, key=lambda a: (-sum(t in bound or not t.startswith("?") for t in a[1:]),
-                                        facts.count(a[0])))
+        best = min(left, key=lambda i: (-sum(t in bound or not t.startswith("?") for t in pre[i][1:]), ranks[i]))
         left.remove(best)
-        order.append(best)
-        bound.update(t for t in best[1:] if t.startswith("?"))
+        order.append(pre[best])
+        bound.update(t for t in pre[best][1:] if t.startswith("?"))
     return order
 
 
-def _steps(order: list[Atom]) -> list[tuple]:
+def _steps(order: list[Atom]) -> tuple[tuple, ...]:
     """For each atom of a join: its predicate, the positions known before it is matched (with
     the constant or variable giving each), the variables it binds, and repeated variables."""
     bound: set[str] = set()
@@ -413,6 +426,23 @@ def _steps(order: list[Atom]) -> list[tuple]:
         bound.update(local)
         steps.append((atom[0], tuple(p for p, _ in known), tuple(t for _, t in known), tuple(binds),
                       tuple(repeats)))
+    return tuple(steps)
+
+
+# (schema, first atom, ranks of its atoms' fact counts) -> join steps; the same few orders
+# come back in every round and every problem of a domain.
+_plans: dict[tuple, tuple[tuple, ...]] = {}
+
+
+def _plan(schema: Schema, first: int | None, facts: _Facts) -> tuple[tuple, ...]:
+    counts = [facts.count(a[0]) for a in schema.pre]
+    levels = sorted(set(counts))
+    key = (schema, first, tuple(levels.index(c) for c in counts))
+    steps = _plans.get(key)
+    if steps is None:
+        if len(_plans) >= 4096:
+            _plans.clear()
+        steps = _plans[key] = _steps(_join_order(first, schema.pre, key[2]))
     return steps
 
 
@@ -420,33 +450,33 @@ def _bindings(schema: Schema, everything: _Facts, recent: _Facts | None, by_type
     """Bindings of the schema's variables that satisfy its preconditions in ``everything``; with
     ``recent``, only those using at least one of its facts."""
     types = dict(schema.params)
-    allowed = {v: set(by_type.get(t, ())) for v, t in schema.params}
+    # every object is of type object: no need to look
+    allowed = {v: set(by_type.get(t, ())) for v, t in schema.params if t != "object"}
     free = [v for v, _ in schema.params if not any(v in a[1:] for a in schema.pre)]
     if recent is None:
-        plans = [(_steps(_join_order(None, list(schema.pre), everything)), None)]
+        plans = [(_plan(schema, None, everything), None)]
     else:
-        plans = []
-        for i, atom in enumerate(schema.pre):
-            if recent.count(atom[0]):
-                rest = list(schema.pre[:i]) + list(schema.pre[i + 1:])
-                plans.append((_steps(_join_order(atom, rest, everything)), recent))
+        plans = [(_plan(schema, i, everything), recent) for i, atom in enumerate(schema.pre)
+                 if recent.count(atom[0])]
 
-    def extend(steps: list[tuple], i: int, binding: dict[str, str], first_facts: _Facts | None):
+    def extend(steps: tuple[tuple, ...], i: int, binding: dict[str, str], first_facts: _Facts | None):
         if i == len(steps):
             yield from _free(free, binding, by_type, types)
             return
         pred, positions, terms, binds, repeats = steps[i]
-        values = tuple(binding.get(t, t) for t in terms)
+        values = tuple([binding.get(t, t) for t in terms])
         facts = first_facts if i == 0 and first_facts is not None else everything
         for fact in facts.matching(pred, positions, values):
-            if any(fact[a] != fact[b] for a, b in repeats):
-                continue
-            if any(fact[pos] not in allowed[var] for var, pos in binds):
+            if repeats and any(fact[a] != fact[b] for a, b in repeats):
                 continue
             new = dict(binding)
             for var, pos in binds:
-                new[var] = fact[pos]
-            yield from extend(steps, i + 1, new, first_facts)
+                value = fact[pos]
+                if var in allowed and value not in allowed[var]:
+                    break
+                new[var] = value
+            else:
+                yield from extend(steps, i + 1, new, first_facts)
 
     for steps, first_facts in plans:
         yield from extend(steps, 0, {}, first_facts)

@@ -172,9 +172,7 @@ class PDDLWorld:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                dom = pddlgym.parser.PDDLDomainParser(
-                    self.domain.path, expect_action_preds=False, operators_as_actions=True
-                )
+                dom = _gym_domain(pddlgym, self.domain.path)
                 prob = pddlgym.parser.PDDLProblemParser(
                     self.problem.path, dom.domain_name, dom.types, dom.predicates, dom.actions, dom.constants
                 )
@@ -192,6 +190,25 @@ class PDDLWorld:
         except bridge.core.InvalidAction as exc:
             raise InvalidAction(f"{op.text} is not applicable in this state") from exc
         return bridge.from_state(after)
+
+
+# (path, text) -> pddlgym's parse of a domain file. Problems of one domain share it: pddlgym only
+# reads it when parsing a problem or computing a successor.
+_gym_domains: dict[tuple[str, str], object] = {}
+_gym_domains_lock = threading.Lock()
+
+
+def _gym_domain(pddlgym, path: str):
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    with _gym_domains_lock:
+        parsed = _gym_domains.get((path, text))
+    if parsed is None:
+        parsed = pddlgym.parser.PDDLDomainParser(path, expect_action_preds=False, operators_as_actions=True)
+        with _gym_domains_lock:
+            if len(_gym_domains) >= 32:
+                _gym_domains.clear()
+            _gym_domains[(path, text)] = parsed
+    return parsed
 
 
 class _GymBridge:
