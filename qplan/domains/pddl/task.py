@@ -336,150 +336,61 @@ def ground(domain: Domain, problem: Problem, clock: Clock | None = None) -> list
     for param_type in {t for s in domain.schemas.values() for _, t in s.params}:
         by_type[param_type] = sorted(o for o, t in objects.items() if domain.is_subtype(t, param_type))
 
-    # Semi-naive relaxed reachability: after the first round, a binding is only looked for
-    # through at least one fact that the previous round made reachable, so earlier rounds'
-    # joins are not done again. The fixpoint (and so the operator set) is the same.
-    reachable: set[Atom] = set()
-    new: set[Atom] = set(problem.init)
+    reachable: set[Atom] = set(problem.init)
     operators: dict[str, Operator] = {}
-    seen: set[tuple[str, tuple[str, ...]]] = set()
-    first = True
-    while new:
-        reachable |= new
-        everything, recent = _Facts(reachable), _Facts(new)
-        found: set[Atom] = set()
+    changed = True
+    while changed:
+        changed = False
+        index = _index(reachable)
         for schema in domain.schemas.values():
-            for binding in _bindings(schema, everything, None if first else recent, by_type):
+            for binding in _bindings(schema, index, by_type):
                 tried += 1
                 if tried % _CHECK_EVERY == 0:
                     clock.check(what, f"{len(operators):,} actions grounded")
-                key = (schema.name, tuple(binding[v] for v, _ in schema.params))
-                if key in seen:
-                    continue
-                seen.add(key)
                 op = _instantiate(schema, binding)
                 if op.text in operators:
                     continue
                 operators[op.text] = op
-                found |= op.add
-        new = found - reachable
-        first = False
+                if not op.add <= reachable:
+                    reachable |= op.add
+                    changed = True
     return sorted(operators.values())
 
 
-class _Facts:
-    """Facts by predicate, and by the values at some argument positions (built when first asked)."""
-
-    def __init__(self, facts: set[Atom]):
-        self.by_pred: dict[str, list[Atom]] = {}
-        for fact in facts:
-            self.by_pred.setdefault(fact[0], []).append(fact)
-        self._keyed: dict[tuple[str, tuple[int, ...]], dict[tuple[str, ...], list[Atom]]] = {}
-
-    def count(self, pred: str) -> int:
-        return len(self.by_pred.get(pred, ()))
-
-    def matching(self, pred: str, positions: tuple[int, ...], values: tuple[str, ...]) -> list[Atom]:
-        if not positions:
-            return self.by_pred.get(pred, [])
-        table = self._keyed.get((pred, positions))
-        if table is None:
-            table = {}
-            for fact in self.by_pred.get(pred, ()):
-                table.setdefault(tuple(fact[p] for p in positions), []).append(fact)
-            self._keyed[(pred, positions)] = table
-        return table.get(values, [])
+def _index(facts: set[Atom]) -> dict[str, list[Atom]]:
+    index: dict[str, list[Atom]] = {}
+    for fact in sorted(facts):
+        index.setdefault(fact[0], []).append(fact)
+    return index
 
 
-def _join_order(first: int | None, pre: tuple[Atom, ...], ranks: tuple[int, ...]) -> list[Atom]:
-    """Atom ``first`` (if any), then repeatedly the atom sharing most variables bound so far, the
-    one with fewer facts (a lower rank) first."""
-    order = [pre[first]] if first is not None else []
-    bound = {t for t in order[0][1:] if t.startswith("?")} if order else set()
-    left = [i for i in range(len(pre)) if i != first]
-    while left:
-        best = min(left, key=lambda i: (-sum(t in bound or not t.startswith("?") for t in pre[i][1:]), ranks[i]))
-        left.remove(best)
-        order.append(pre[best])
-        bound.update(t for t in pre[best][1:] if t.startswith("?"))
-    return order
-
-
-def _steps(order: list[Atom]) -> tuple[tuple, ...]:
-    """For each atom of a join: its predicate, the positions known before it is matched (with
-    the constant or variable giving each), the variables it binds, and repeated variables."""
-    bound: set[str] = set()
-    steps = []
-    for atom in order:
-        known: list[tuple[int, str]] = []
-        binds: list[tuple[str, int]] = []
-        repeats: list[tuple[int, int]] = []
-        local: dict[str, int] = {}
-        for pos, term in enumerate(atom[1:], 1):
-            if not term.startswith("?") or term in bound:
-                known.append((pos, term))
-            elif term in local:
-                repeats.append((pos, local[term]))
-            else:
-                local[term] = pos
-                binds.append((term, pos))
-        bound.update(local)
-        steps.append((atom[0], tuple(p for p, _ in known), tuple(t for _, t in known), tuple(binds),
-                      tuple(repeats)))
-    return tuple(steps)
-
-
-# (schema, first atom, ranks of its atoms' fact counts) -> join steps; the same few orders
-# come back in every round and every problem of a domain.
-_plans: dict[tuple, tuple[tuple, ...]] = {}
-
-
-def _plan(schema: Schema, first: int | None, facts: _Facts) -> tuple[tuple, ...]:
-    counts = [facts.count(a[0]) for a in schema.pre]
-    levels = sorted(set(counts))
-    key = (schema, first, tuple(levels.index(c) for c in counts))
-    steps = _plans.get(key)
-    if steps is None:
-        if len(_plans) >= 4096:
-            _plans.clear()
-        steps = _plans[key] = _steps(_join_order(first, schema.pre, key[2]))
-    return steps
-
-
-def _bindings(schema: Schema, everything: _Facts, recent: _Facts | None, by_type: dict[str, list[str]]):
-    """Bindings of the schema's variables that satisfy its preconditions in ``everything``; with
-    ``recent``, only those using at least one of its facts."""
+def _bindings(schema: Schema, index: dict[str, list[Atom]], by_type: dict[str, list[str]]):
     types = dict(schema.params)
-    # every object is of type object: no need to look
-    allowed = {v: set(by_type.get(t, ())) for v, t in schema.params if t != "object"}
-    free = [v for v, _ in schema.params if not any(v in a[1:] for a in schema.pre)]
-    if recent is None:
-        plans = [(_plan(schema, None, everything), None)]
-    else:
-        plans = [(_plan(schema, i, everything), recent) for i, atom in enumerate(schema.pre)
-                 if recent.count(atom[0])]
+    allowed = {v: set(by_type.get(t, ())) for v, t in schema.params}
+    # Most selective preconditions first keeps the join small.
+    pre = sorted(schema.pre, key=lambda a: len(index.get(a[0], ())))
 
-    def extend(steps: tuple[tuple, ...], i: int, binding: dict[str, str], first_facts: _Facts | None):
-        if i == len(steps):
+    def extend(i: int, binding: dict[str, str]):
+        if i == len(pre):
+            free = [v for v, _ in schema.params if v not in binding]
             yield from _free(free, binding, by_type, types)
             return
-        pred, positions, terms, binds, repeats = steps[i]
-        values = tuple([binding.get(t, t) for t in terms])
-        facts = first_facts if i == 0 and first_facts is not None else everything
-        for fact in facts.matching(pred, positions, values):
-            if repeats and any(fact[a] != fact[b] for a, b in repeats):
-                continue
+        atom = pre[i]
+        for fact in index.get(atom[0], ()):
             new = dict(binding)
-            for var, pos in binds:
-                value = fact[pos]
-                if var in allowed and value not in allowed[var]:
+            ok = True
+            for term, value in zip(atom[1:], fact[1:], strict=True):
+                if term.startswith("?"):
+                    if new.setdefault(term, value) != value or value not in allowed[term]:
+                        ok = False
+                        break
+                elif term != value:
+                    ok = False
                     break
-                new[var] = value
-            else:
-                yield from extend(steps, i + 1, new, first_facts)
+            if ok:
+                yield from extend(i + 1, new)
 
-    for steps, first_facts in plans:
-        yield from extend(steps, 0, {}, first_facts)
+    yield from extend(0, {})
 
 
 def _free(free: list[str], binding: dict[str, str], by_type, types):
