@@ -68,6 +68,9 @@ class PDDLWorld:
         self._goal = frozenset(problem.goal)
         self._init = frozenset(problem.init)
         self._valid_cache: dict[PDDLState, tuple[str, ...]] = {}
+        # pddlgym's successors, kept: plans are played again from the start (a plan check
+        # after the run, each round of a feedback loop), and pddlgym is deterministic
+        self._next_cache: dict[tuple[PDDLState, str], PDDLState] = {}
 
     @classmethod
     def from_files(cls, domain_path: str | Path, problem_path: str | Path, clock: Clock | None = None) -> PDDLWorld:
@@ -118,7 +121,14 @@ class PDDLWorld:
             raise InvalidAction(
                 f"{action} is not applicable: it requires {', '.join(atom_text(a) for a in missing)}"
             )
-        return self._pddlgym_step(state, op)
+        if not isinstance(state, frozenset):  # only the world's own states are kept
+            return self._pddlgym_step(state, op)
+        after = self._next_cache.get((state, action))
+        if after is None:
+            after = self._pddlgym_step(state, op)
+            if len(self._next_cache) < 100_000:
+                self._next_cache[(state, action)] = after
+        return after
 
     def state_facts(self, state: PDDLState) -> list[str]:
         return sorted(atom_text(a) for a in state)
