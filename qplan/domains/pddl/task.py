@@ -294,10 +294,23 @@ def parse_problem(text: str, domain: Domain, src: str = "<problem>") -> Problem:
     return Problem(name, domain_name, objects, frozenset(init), goal)
 
 
+# (path, text) -> parsed domain: the problems of a folder share their domain file, which is
+# read each time (an edit is seen) but parsed once.
+_parsed_domains: dict[tuple[str, str], Domain] = {}
+
+
 def load_domain(path: str | Path) -> Domain:
-    domain = parse_domain(read_text(path, "domain"), str(path))
-    domain.path = str(path)
-    return domain
+    text = read_text(path, "domain")
+    parsed = _parsed_domains.get((str(path), text))
+    if parsed is None:
+        parsed = parse_domain(text, str(path))
+        parsed.path = str(path)
+        if len(_parsed_domains) >= 32:
+            _parsed_domains.clear()
+        _parsed_domains[(str(path), text)] = parsed
+    # a copy of its own for each caller; the schemas are frozen
+    return Domain(parsed.name, dict(parsed.types), dict(parsed.constants), dict(parsed.predicates),
+                  dict(parsed.schemas), parsed.typed, parsed.path)
 
 
 def load_problem(path: str | Path, domain: Domain) -> Problem:

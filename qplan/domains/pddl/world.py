@@ -94,6 +94,9 @@ class PDDLWorld:
         self._goal = frozenset(problem.goal)
         self._init = frozenset(problem.init)
         self._valid_cache: dict[PDDLState, tuple[str, ...]] = {}
+        # pddlgym's successors, kept: plans are played again from the start (a plan check
+        # after the run, each round of a feedback loop), and pddlgym is deterministic
+        self._next_cache: dict[tuple[PDDLState, str], PDDLState] = {}
 
     @classmethod
     def from_files(cls, domain_path: str | Path, problem_path: str | Path, clock: Clock | None = None) -> PDDLWorld:
@@ -144,7 +147,14 @@ class PDDLWorld:
             raise InvalidAction(
                 f"{action} is not applicable: it requires {', '.join(atom_text(a) for a in missing)}"
             )
-        return self._pddlgym_step(state, op)
+        if not isinstance(state, frozenset):  # only the world's own states are kept
+            return self._pddlgym_step(state, op)
+        after = self._next_cache.get((state, action))
+        if after is None:
+            after = self._pddlgym_step(state, op)
+            if len(self._next_cache) < 100_000:
+                self._next_cache[(state, action)] = after
+        return after
 
     def state_facts(self, state: PDDLState) -> list[str]:
         return sorted(atom_text(a) for a in state)
@@ -198,9 +208,7 @@ class PDDLWorld:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                dom = pddlgym.parser.PDDLDomainParser(
-                    self.domain.path, expect_action_preds=False, operators_as_actions=True
-                )
+                dom = _gym_domain(pddlgym, self.domain.path)
                 prob = pddlgym.parser.PDDLProblemParser(
                     self.problem.path, dom.domain_name, dom.types, dom.predicates, dom.actions, dom.constants
                 )
@@ -218,6 +226,25 @@ class PDDLWorld:
         except bridge.core.InvalidAction as exc:
             raise InvalidAction(f"{op.text} is not applicable in this state") from exc
         return bridge.from_state(after)
+
+
+# (path, text) -> pddlgym's parse of a domain file. Problems of one domain share it: pddlgym only
+# reads it when parsing a problem or computing a successor.
+_gym_domains: dict[tuple[str, str], object] = {}
+_gym_domains_lock = threading.Lock()
+
+
+def _gym_domain(pddlgym, path: str):
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    with _gym_domains_lock:
+        parsed = _gym_domains.get((path, text))
+    if parsed is None:
+        parsed = pddlgym.parser.PDDLDomainParser(path, expect_action_preds=False, operators_as_actions=True)
+        with _gym_domains_lock:
+            if len(_gym_domains) >= 32:
+                _gym_domains.clear()
+            _gym_domains[(path, text)] = parsed
+    return parsed
 
 
 class _GymBridge:
