@@ -152,7 +152,7 @@ class PDDLWorld:
         after = self._next_cache.get((state, action))
         if after is None:
             after = self._pddlgym_step(state, op)
-            if len(self._next_cache) < 100_000:
+            if len(self._next_cache) < 10_000:  # a bound on memory for long searches
                 self._next_cache[(state, action)] = after
         return after
 
