@@ -44,14 +44,15 @@ def test_replay_finds_the_cache_the_run_recorded(tmp_path, monkeypatch):
 def test_replay_of_a_demo_trace_with_the_local_model(tmp_path):
     pytest.importorskip("llama_cpp", reason="llama-cpp-python is not installed (the 'local' extra)")
     home = tmp_path / "demo-out" / "home"
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "QPLAN_HOME": str(home)}
     run = tmp_path / "demo-out" / "local"
-    subprocess.run([sys.executable, "-m", "qplan", "bench", str(DOMAINS / "blocksworld" / "problems" / "p001.pddl"),
-                    "--planner", "boomerang", "--model", "local/gemma3-270m", "--max-steps", "1", "-o",
-                    "max_tokens=24", "--out", str(run)], check=True, env=env, capture_output=True, timeout=600)
+    # The bench in this process (it is not what the test is about); the replay in a fresh one.
+    bench = runner.invoke(app, ["bench", str(DOMAINS / "blocksworld" / "problems" / "p001.pddl"), "--planner",
+                                "boomerang", "--model", "local/gemma3-270m", "--max-steps", "1", "-o", "max_tokens=24",
+                                "--out", str(run)], env={"QPLAN_HOME": str(home)})
+    assert bench.exit_code == 0, bench.stderr
     trace = next((run / "traces").iterdir())
     # Replayed from another folder with another QPLAN_HOME, as a user would after `make demo`.
-    env["QPLAN_HOME"] = str(tmp_path / "other-home")
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "QPLAN_HOME": str(tmp_path / "other-home")}
     done = subprocess.run([sys.executable, "-m", "qplan", "replay", str(trace), "--rerun"], env=env,
                           capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert done.returncode == 0, done.stderr

@@ -50,6 +50,9 @@ def _pyplot():
 
     # Text stays text in the SVG files: editable for a paper, searchable in tests.
     matplotlib.rcParams["svg.fonttype"] = "none"
+    # A fixed salt gives the SVG's clip-path and marker ids the same names on every run
+    # (matplotlib draws a random one per process otherwise), so a redrawn figure is the same file.
+    matplotlib.rcParams["svg.hashsalt"] = "qplan"
 
     return plt
 
