@@ -262,7 +262,8 @@ def test_a_command_naming_many_problem_files_is_summed_up_with_the_list_folded(t
     paths = [f"domains/blocksworld/problems/p{i:03d}.pddl" for i in range(1, 88)]
     manifest = {**MANIFEST, "sessions": [{"command": ["qplan", "bench", *paths, "--planner", "bfs"],
                                           "started": "2026-12-15T08:00:00", "ended": None}]}
-    folder = write_run(tmp_path, MIXED, manifest)
+    # One domain's runs: the page's figures are not what this test reads, its command line is.
+    folder = write_run(tmp_path, many("classical:astar-lmcut", "blocksworld", 5, 5), manifest)
     page = tmp_path / "report.html"
     assert runner.invoke(app, ["report", str(folder), "--html", str(page)]).exit_code == 0
     text = page.read_text()
