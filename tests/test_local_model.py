@@ -1,11 +1,13 @@
 """The bundled local model, in-process and behind llama.cpp's OpenAI-compatible server."""
 
+import json
 import os
 import socket
 import subprocess
 import sys
 import time
 import urllib.request
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +36,23 @@ def test_bundled_model_generates_through_the_client():
     again = client.complete(MSG, f"local/{bundled_path()}", temperature=0.0, seed=0, max_tokens=12)
     assert again.text == done.text  # same weights, greedy decoding
     assert len(client.store.calls(run_id="local-smoke")) == 2
+
+
+@pytest.mark.slow
+def test_a_reply_does_not_depend_on_the_call_before_it():
+    # Two prompts a planner sent, sharing their first ~300 tokens. llama.cpp reusing the shared
+    # start of the earlier prompt gave the second another reply than a fresh model gives it.
+    prompts = json.loads((Path(__file__).parent / "data" / "local_model_prompts.json").read_text())
+    from qplan.llm.local import LocalModel
+
+    model = LocalModel(bundled_path())
+    try:
+        alone = model.complete_prompt(prompts["second"], 0.0, 12, None, 0)
+        model.complete_prompt(prompts["first"], 0.0, 12, None, 0)
+        after = model.complete_prompt(prompts["second"], 0.0, 12, None, 0)
+    finally:
+        model.close()
+    assert after == alone
 
 
 def test_missing_extra_says_how_to_install(monkeypatch, tmp_path):

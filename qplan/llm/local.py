@@ -112,10 +112,18 @@ class LocalModel:
 
     def complete(self, messages: list[dict], temperature: float, max_tokens: int | None,
                  stop: list[str] | None, seed: int | None) -> tuple[str, int, int]:
-        prompt = few_shot_prompt(messages)
+        return self.complete_prompt(few_shot_prompt(messages), temperature, max_tokens, stop, seed)
+
+    def complete_prompt(self, prompt: str, temperature: float, max_tokens: int | None,
+                        stop: list[str] | None, seed: int | None) -> tuple[str, int, int]:
+        """The reply to ``prompt`` laid out already, its prompt and reply token counts."""
         with self._lock:
             if self._llama is None:
                 raise UsageError("the local model is shutting down")
+            # llama.cpp would reuse the part of the last prompt this one starts with, and a
+            # prompt evaluated in two pieces can give another reply than one evaluated whole:
+            # the reply would depend on which call came before. Every call starts afresh.
+            self._llama.reset()
             try:
                 out = self._llama.create_completion(
                     prompt, max_tokens=max_tokens or 256, temperature=temperature,
