@@ -20,9 +20,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-# Imported here once; none reads the variables that differ between runs (QPLAN_*, TMPDIR) at
-# import time, and tempfile's cached folder is reset in each child.
-PRELOAD = ("litellm", "pddlgym", "ray")
+# Imported here once (litellm about 5 CPU-seconds, pddlgym 1); neither reads the variables that
+# differ between runs (QPLAN_*, TMPDIR, RAY_AUTH_TOKEN) at import time, and tempfile's cached
+# folder is reset in each child. qplan and the benchmarks' own modules are never imported here.
+PRELOAD = ("litellm", "pddlgym")
 
 
 def preload() -> None:
@@ -31,7 +32,7 @@ def preload() -> None:
     for name in PRELOAD:
         try:
             __import__(name)
-        except ImportError:
+        except Exception:  # noqa: BLE001 - absent or broken here: the script that needs it says so itself
             pass
 
 
@@ -50,6 +51,8 @@ def child(request: dict, base_path: list[str]) -> int:
     os.environ.clear()
     os.environ.update(request["env"])
     tempfile.tempdir = None  # read TMPDIR again
+    if "multiprocessing.process" in sys.modules:  # the folder it started in, as spawned workers are told
+        sys.modules["multiprocessing.process"].ORIGINAL_DIR = os.getcwd()
     script = request["script"]
     extra = [p for p in request["env"].get("PYTHONPATH", "").split(os.pathsep) if p]
     sys.path[:] = [str(Path(script).parent), *extra, *base_path]
@@ -116,7 +119,15 @@ def main() -> None:
         sys.stderr.flush()
         pid = os.fork()
         if pid == 0:
-            leave(child(request, base_path))
+            code = 1
+            try:
+                code = child(request, base_path)
+            finally:  # never back into this loop, whatever happened
+                leave(code)
+        try:
+            os.setpgid(pid, pid)  # as the child does, whichever of the two runs first
+        except OSError:
+            pass
         code = wait(pid, request["timeout"])
         sys.stdout.write(json.dumps({"returncode": code}) + "\n")
         sys.stdout.flush()
