@@ -7,6 +7,7 @@ describing problems stays light. States are frozensets of atom tuples.
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import sys
 import threading
@@ -32,7 +33,37 @@ from qplan.domains.render import Renderer, domain_description
 PDDLState = frozenset[Atom]
 
 
-_import_lock = threading.Lock()
+_import_lock = threading.RLock()  # reentrant: the rest of pddlgym's package may load under it
+
+
+def _package_without_init(name: str) -> None:
+    """Put package ``name`` in ``sys.modules`` without running its ``__init__`` yet: its
+    submodules import as usual, and the first other attribute asked of the package runs the
+    ``__init__`` then.
+
+    pddlgym's ``__init__`` registers its gym environments and imports its renderers (matplotlib,
+    scipy, scikit-image, networkx): about a second of CPU in every process, for nothing qplan
+    uses (the transitions are ``pddlgym.core``'s, the parsers ``pddlgym.parser``'s).
+    """
+    if name in sys.modules:
+        return
+    spec = importlib.util.find_spec(name)
+    if spec is None or spec.loader is None or spec.submodule_search_locations is None:
+        return  # not an ordinary package: imported the usual way
+    module = importlib.util.module_from_spec(spec)
+
+    def rest_of_package(attribute: str):
+        with _import_lock:
+            if "__getattr__" in module.__dict__:
+                del module.__dict__["__getattr__"]
+                spec.loader.exec_module(module)
+        try:
+            return module.__dict__[attribute]
+        except KeyError:
+            raise AttributeError(f"module {name!r} has no attribute {attribute!r}") from None
+
+    module.__getattr__ = rest_of_package  # type: ignore[attr-defined]
+    sys.modules[name] = module
 
 
 def import_pddlgym():
@@ -47,6 +78,7 @@ def import_pddlgym():
         with warnings.catch_warnings(), (contextlib.redirect_stderr(io.StringIO()) if quiet
                                          else contextlib.nullcontext()):
             warnings.simplefilter("ignore")
+            _package_without_init("pddlgym")
             import pddlgym.core
             import pddlgym.parser
             import pddlgym.structs
