@@ -16,6 +16,7 @@ from qplan.bench.run import RunOptions, run_planner
 from qplan.core.errors import TranscriptError
 from qplan.core.transcripts import canonical, read_rows, recorded_order
 from qplan.domains.load import load_problem
+from qplan.llm.store import Store
 
 # Which planner recorded each shared transcripts file (by the start of its name).
 PLANNER_OF_FILE = {"boomerang": "boomerang", "react": "react", "toi_dfs": "toi-dfs", "toi_bfs": "toi-bfs"}
@@ -61,11 +62,11 @@ def planner_of(transcripts: str | Path) -> str:
 
 
 def replay_row(row: dict, transcripts: Path, planbench_blocksworld: Path, planner: str, options: dict,
-               action_order: str = "recorded") -> Replayed:
+               action_order: str = "recorded", store: object = None) -> Replayed:
     problem = load_problem(planbench_blocksworld / row["problem"])
     order = recorded_order(transcripts, problem.key) if action_order == "recorded" else action_order
     run = RunOptions(budget=None, max_steps=20, model=f"replay/{transcripts}", cache="off",
-                     planner_options=dict(options), action_order=order)
+                     planner_options=dict(options), action_order=order, llm_store=store)
     result, trace = run_planner(problem, planner, run)
     with_translations = options.get("render") == "llm" and "responses_with_translations" in row
     responses = row["responses_with_translations"] if with_translations else row["responses"]
@@ -87,5 +88,6 @@ def replay_transcripts(transcripts: Path, planbench_blocksworld: Path, parse: st
     if options is None:
         options = {"parse": parse} if planner == "boomerang" else {"profile": "paper"}
     rows = read_rows(transcripts)[:limit]
-    return [replay_row(row, Path(transcripts), planbench_blocksworld, planner, options, action_order)
+    store = Store()  # one connection to the call log for the whole file, not one a row
+    return [replay_row(row, Path(transcripts), planbench_blocksworld, planner, options, action_order, store)
             for row in rows]
