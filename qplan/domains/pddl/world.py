@@ -85,30 +85,6 @@ def import_pddlgym():
     return pddlgym
 
 
-def _package_without_init(name: str) -> None:
-    """Register package ``name`` with its ``__init__`` not yet run, so its submodules import alone.
-
-    pddlgym's ``__init__`` imports matplotlib, scikit-image and every renderer and registers
-    gym environments: seconds per process (each bench worker pays them again), and nothing
-    qplan uses. The first attribute asked of the package that is not a loaded submodule runs
-    the real ``__init__`` then, so code that wants the whole package still gets it.
-    """
-    if name in sys.modules:
-        return
-    spec = importlib.util.find_spec(name)
-    if spec is None or spec.loader is None or spec.submodule_search_locations is None:
-        return  # not installed, or not a package: the import that follows says so
-    package = importlib.util.module_from_spec(spec)
-
-    def complete(attribute: str):
-        package.__dict__.pop("__getattr__", None)
-        spec.loader.exec_module(package)
-        return getattr(package, attribute)
-
-    package.__getattr__ = complete
-    sys.modules[name] = package
-
-
 class PDDLWorld:
     """A STRIPS(+typing) problem as a world model."""
 
