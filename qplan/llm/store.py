@@ -120,6 +120,25 @@ def _guarded(method):
     return wrapper
 
 
+def _when_unlocked(action, timeout_s: float = 60.0):
+    """``action()``, tried again while SQLite says the file is locked.
+
+    Switching a new file to WAL needs the file to itself, and SQLite answers "database is
+    locked" at once, without waiting in its busy handler, when another process opens the same
+    new file at that moment (benches started side by side on a fresh QPLAN_HOME).
+    """
+    deadline = time.monotonic() + timeout_s
+    delay = 0.01
+    while True:
+        try:
+            return action()
+        except sqlite3.OperationalError as exc:
+            if not ("locked" in str(exc) or "busy" in str(exc)) or time.monotonic() > deadline:
+                raise
+        time.sleep(delay)
+        delay = min(delay * 2, 0.5)
+
+
 class Store:
     """One database file; a connection per thread."""
 
@@ -132,8 +151,11 @@ class Store:
                                  "set QPLAN_HOME to a writable folder") from None
         self._local = threading.local()
         try:
-            self._migrate()
+            _when_unlocked(self._migrate)
         except sqlite3.DatabaseError as exc:
+            if "locked" in str(exc) or "busy" in str(exc):
+                raise InputFileError(f"the LLM cache {self.path} stayed locked by another process for 60 s; "
+                                     "try again when it is done") from None
             raise damaged(self.path, exc) from None
 
     def _conn(self) -> sqlite3.Connection:
@@ -141,7 +163,7 @@ class Store:
         if conn is None:
             conn = sqlite3.connect(self.path, timeout=60, isolation_level=None)
             conn.execute("PRAGMA busy_timeout = 60000")
-            conn.execute("PRAGMA journal_mode = WAL")
+            _when_unlocked(lambda: conn.execute("PRAGMA journal_mode = WAL"))
             conn.execute("PRAGMA synchronous = NORMAL")
             self._local.conn = conn
         return conn
