@@ -8,8 +8,7 @@ import os
 import re
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 
 from qplan.bench.keys import result_key
@@ -38,46 +37,6 @@ def start(args: list[str], env: dict) -> subprocess.Popen:
 def finish(args: list[str], env: dict) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "qplan", *args], cwd=ROOT, capture_output=True, text=True,
                           env={**os.environ, **env}, timeout=600)
-
-
-def in_process(args: list[str], env: dict) -> subprocess.CompletedProcess:
-    """``finish``, but in this process (typer's CliRunner): with this process connected to the
-    cluster (``connected``), the bench runs on that connection's warm workers, which have
-    imported qplan and litellm already, instead of starting a driver and workers of its own."""
-    from typer.testing import CliRunner
-
-    from qplan.cli.main import app
-
-    saved = {name: os.environ.get(name) for name in env}
-    os.environ.update(env)
-    try:
-        result = CliRunner().invoke(app, args)
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
-    return subprocess.CompletedProcess(args, result.exit_code, result.stdout, result.stderr)
-
-
-@contextmanager
-def connected(head, control: Path) -> Iterator[None]:
-    """This process as a driver of ``head``, its workers steered through ``control``."""
-    import ray
-
-    saved = os.environ.get("RAY_AUTH_TOKEN")
-    os.environ["RAY_AUTH_TOKEN"] = head.token
-    try:
-        ray.init(address=head.address, log_to_driver=False, logging_level="ERROR",
-                 runtime_env={**ray_helpers.runtime_env(), "env_vars": {"QPLAN_TEST_CONTROL": str(control)}})
-        yield
-    finally:
-        ray.shutdown()
-        if saved is None:
-            os.environ.pop("RAY_AUTH_TOKEN", None)
-        else:
-            os.environ["RAY_AUTH_TOKEN"] = saved
 
 
 def kept_count(stderr: str) -> int:

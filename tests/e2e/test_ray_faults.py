@@ -6,8 +6,8 @@ The cluster stopped mid-bench is tests/e2e/test_ray_cluster_stop.py, an address 
 Ray tests/e2e/test_ray_not_a_cluster.py: one file each, so that pytest-xdist's loadfile can
 put them on different workers. This test starts its own throwaway head node (tests.ray_head)
 and stops only that one. The interrupted benches are ``qplan bench`` processes, as a user's;
-the resumes, which only have to finish with one row per run, run in this process on one
-connection, whose workers stay warm from one resume to the next.
+so are the resumes. (Resuming in this process instead failed once: a pytest worker that had
+joined another test's cluster keeps that cluster's auth token, and Ray refused this one.)
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import random
 import pytest
 
 from tests.bench_helpers import problem_folder
-from tests.ray_fault_helpers import ROOT, connected, ctrl_c_trial, env_for, in_process
+from tests.ray_fault_helpers import ROOT, ctrl_c_trial, env_for
 from tests.ray_head import HeadFailed, head_node
 
 pytest.importorskip("ray")
@@ -32,11 +32,8 @@ def test_ctrl_c_at_random_moments_exits_130_and_resumes_with_one_row_per_run(tmp
     control.mkdir()
     rng = random.Random(7)
     try:
-        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head, \
-                connected(head, control):
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
             for attempt in range(5):
-                # Each interrupted bench is a process of its own, as a user's; the resumes run here.
-                ctrl_c_trial(folder, tmp_path / f"run{attempt}", head.address, env_for(head, control), rng, total=8,
-                             resume=in_process)
+                ctrl_c_trial(folder, tmp_path / f"run{attempt}", head.address, env_for(head, control), rng, total=8)
     except HeadFailed as exc:
         pytest.fail(str(exc))
