@@ -8,6 +8,7 @@ model itself go through pddlgym (see ``world.py``).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -294,20 +295,17 @@ def parse_problem(text: str, domain: Domain, src: str = "<problem>") -> Problem:
     return Problem(name, domain_name, objects, frozenset(init), goal)
 
 
-# (path, text) -> parsed domain: the problems of a folder share their domain file, which is
-# read each time (an edit is seen) but parsed once.
-_parsed_domains: dict[tuple[str, str], Domain] = {}
+@functools.lru_cache(maxsize=32)
+def _parsed_domain(path: str, text: str) -> Domain:
+    """The problems of a folder share their domain file: read each time (an edit is seen),
+    parsed once per text."""
+    parsed = parse_domain(text, path)
+    parsed.path = path
+    return parsed
 
 
 def load_domain(path: str | Path) -> Domain:
-    text = read_text(path, "domain")
-    parsed = _parsed_domains.get((str(path), text))
-    if parsed is None:
-        parsed = parse_domain(text, str(path))
-        parsed.path = str(path)
-        if len(_parsed_domains) >= 32:
-            _parsed_domains.clear()
-        _parsed_domains[(str(path), text)] = parsed
+    parsed = _parsed_domain(str(path), read_text(path, "domain"))
     # a copy of its own for each caller; the schemas are frozen
     return Domain(parsed.name, dict(parsed.types), dict(parsed.constants), dict(parsed.predicates),
                   dict(parsed.schemas), parsed.typed, parsed.path)

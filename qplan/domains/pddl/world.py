@@ -7,6 +7,7 @@ describing problems stays light. States are frozensets of atom tuples.
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib.util
 import io
 import sys
@@ -234,23 +235,15 @@ class PDDLWorld:
         return bridge.from_state(after)
 
 
-# (path, text) -> pddlgym's parse of a domain file. Problems of one domain share it: pddlgym only
-# reads it when parsing a problem or computing a successor.
-_gym_domains: dict[tuple[str, str], object] = {}
-_gym_domains_lock = threading.Lock()
-
-
 def _gym_domain(pddlgym, path: str):
-    text = Path(path).read_text(encoding="utf-8", errors="replace")
-    with _gym_domains_lock:
-        parsed = _gym_domains.get((path, text))
-    if parsed is None:
-        parsed = pddlgym.parser.PDDLDomainParser(path, expect_action_preds=False, operators_as_actions=True)
-        with _gym_domains_lock:
-            if len(_gym_domains) >= 32:
-                _gym_domains.clear()
-            _gym_domains[(path, text)] = parsed
-    return parsed
+    """pddlgym's parse of a domain file, shared by the problems of that domain (pddlgym reads it
+    only when parsing a problem or computing a successor)."""
+    return _gym_domain_of(pddlgym, path, Path(path).read_text(encoding="utf-8", errors="replace"))
+
+
+@functools.lru_cache(maxsize=32)
+def _gym_domain_of(pddlgym, path: str, text: str):
+    return pddlgym.parser.PDDLDomainParser(path, expect_action_preds=False, operators_as_actions=True)
 
 
 class _GymBridge:
