@@ -105,8 +105,10 @@ def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | N
          "--no-monitor", "--include-log-monitor=false"],
         # No idle workers started for the first driver: they lack the runtime env every driver here
         # asks for, so its tasks would start workers of their own anyway.
+        # Stopped at once, as `ray stop` stops a node: on SIGTERM `ray start --block` would first
+        # drain the node for up to 30 s (for Ray Serve's proxies), with a bench's driver attached.
         env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0",
-             "RAY_prestart_worker_first_driver": "false"},
+             "RAY_prestart_worker_first_driver": "false", "RAY_GRACEFUL_SHUTDOWN_DRAIN_TIMEOUT_S": "0"},
         stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     head = Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
     try:

@@ -54,6 +54,29 @@ def test_same_request_hits_the_cache_in_a_new_client_and_another_process(qplan_h
     assert out.strip() == "True first"
 
 
+def test_own_providers_answer_without_importing_litellm_and_as_litellm_would(qplan_home):
+    # A process that only replays or runs scripted models never pays for importing litellm.
+    code = (
+        "import sys\n"
+        "from qplan.llm.client import LLMClient, LLMSettings\n"
+        "from qplan.llm.fake import scripted\n"
+        "scripted('m').default = 'Action: stack(a, b)'\n"
+        f"d = LLMClient(LLMSettings(cache='off')).complete({MSG!r}, 'fake/m', temperature=0.0, seed=3)\n"
+        "print(d.text, d.prompt_tokens, d.completion_tokens, d.cost_usd, 'litellm' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**__import__("os").environ, "QPLAN_HOME": str(qplan_home)}).stdout
+    assert out.split() == ["Action:", "stack(a,", "b)", "6", "3", "None", "False"]
+    # Through litellm's own completion the registered provider gives the same reply and usage.
+    model = scripted("same").enqueue("Action: stack(a, b)", "Action: stack(a, b)")
+    direct = LLMClient(LLMSettings(cache="off")).complete(MSG, "fake/same", temperature=0.0, seed=3)
+    routed = import_litellm().completion(model="fake/same", messages=MSG, temperature=0.0, seed=3)
+    assert routed.choices[0].message.content == direct.text
+    assert (routed.usage.prompt_tokens, routed.usage.completion_tokens) == (direct.prompt_tokens,
+                                                                           direct.completion_tokens)
+    assert model.history[0].params["seed"] == model.history[1].params["seed"] == 3
+
+
 @pytest.mark.parametrize(
     "change",
     [{"temperature": 0.5}, {"seed": 2}, {"max_tokens": 10}, {"stop": ["\n"]}, {"model": "fake/other"},

@@ -82,9 +82,7 @@ def history_growth(planner: str, calls: float) -> float:
 def estimate(runs, model: str, max_steps: int | None = None) -> list[Estimate]:
     """Tokens and cost of ``runs`` with ``model``; ``max_steps`` is the bench's decision limit."""
     from qplan.llm.client import price
-    from qplan.llm.providers import import_litellm
 
-    litellm = import_litellm()
     out = []
     by_planner: dict[str, list] = {}
     for run in runs:
@@ -96,7 +94,7 @@ def estimate(runs, model: str, max_steps: int | None = None) -> list[Estimate]:
         calls = calls_per_run(planner, max_steps)
         prompt = first * calls * history_growth(planner, calls)
         completion = COMPLETION_TOKENS * calls
-        per_run = price(litellm, model, int(prompt), int(completion))
+        per_run = price(model, int(prompt), int(completion))
         n = len(planner_runs)
         out.append(Estimate(planner, n, prompt * n, completion * n, None if per_run is None else per_run * n))
     return out

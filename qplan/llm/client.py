@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 import threading
 import time
 from collections import Counter
@@ -29,7 +30,7 @@ from qplan.core.errors import (
 )
 from qplan.llm import rate_limits as limits
 from qplan.llm.context import looks_like_overflow
-from qplan.llm.providers import import_litellm
+from qplan.llm.providers import import_litellm, own_provider
 from qplan.llm.retry import is_auth_error, looks_like_auth, own_error, retrying
 from qplan.llm.secrets import redact, remember_url
 from qplan.llm.store import CachedReply, Store
@@ -122,10 +123,13 @@ def cache_key(model: str, messages: list[dict], params: dict, sample_index: int)
     return hashlib.sha256(payload.encode()).hexdigest()
 
 
-def price(litellm, model: str, prompt_tokens: int, completion_tokens: int) -> float | None:
+def price(model: str, prompt_tokens: int, completion_tokens: int) -> float | None:
     """Cost in USD from litellm's price map, or None when it does not know the model."""
     if model.split("/", 1)[0] in ("replay", "planbench", "local"):
         return None
+    if own_provider(model) is not None and "litellm" not in sys.modules:
+        return None  # a scripted model has a price only if one was put in litellm's map (tests do)
+    litellm = import_litellm()
     try:
         prompt_cost, completion_cost = litellm.cost_per_token(
             model=model, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens)
@@ -239,27 +243,39 @@ class LLMClient:
         if missing:  # known before importing litellm (seconds) and sending anything
             self._log_failure(model, messages, params, key, missing, 0)
             raise LLMAuthError(missing)
-        litellm = import_litellm()
-        check_model_string(litellm, model)
-        kwargs: dict[str, object] = {"model": model, "messages": messages, "temperature": params["temperature"],
-                                     "timeout": self._time_left(), "num_retries": 0, "metadata": metadata}
-        for name in ("seed", "max_tokens", "stop"):
-            if params[name] is not None:
-                kwargs[name] = params[name]
-        if self.settings.api_base:
-            kwargs["api_base"] = self.settings.api_base
-        api_key = resolve_api_key(self.settings.api_key, self.settings.api_base)
-        if api_key:
-            kwargs["api_key"] = api_key
+        set_params = {"temperature": params["temperature"],
+                      **{name: params[name] for name in ("seed", "max_tokens", "stop") if params[name] is not None}}
+        own = own_provider(model)
+        if own is None:
+            litellm = import_litellm()
+            check_model_string(litellm, model)
+            kwargs: dict[str, object] = {"model": model, "messages": messages, "num_retries": 0,
+                                         "metadata": metadata, **set_params}
+            if self.settings.api_base:
+                kwargs["api_base"] = self.settings.api_base
+            api_key = resolve_api_key(self.settings.api_key, self.settings.api_base)
+            if api_key:
+                kwargs["api_key"] = api_key
+
+            def request() -> tuple[str, int, int]:
+                kwargs["timeout"] = self._time_left()  # each attempt gets what is left of the deadline
+                with concurrency_limit():
+                    response = litellm.completion(**kwargs)
+                usage = getattr(response, "usage", None)
+                return (response.choices[0].message.content or "", int(getattr(usage, "prompt_tokens", 0) or 0),
+                        int(getattr(usage, "completion_tokens", 0) or 0))
+        else:
+            def request() -> tuple[str, int, int]:
+                self._time_left()  # past the run's deadline no call starts
+                with concurrency_limit():
+                    return own(messages, dict(set_params), dict(metadata))
         attempts = 0
         started = time.perf_counter()
 
         def send():
             nonlocal started
-            kwargs["timeout"] = self._time_left()  # each attempt gets what is left of the deadline
-            with concurrency_limit():
-                started = time.perf_counter()
-                return litellm.completion(**kwargs)
+            started = time.perf_counter()
+            return request()
 
         estimate = limits.estimate_tokens(messages, params["max_tokens"])
         try:
@@ -280,13 +296,11 @@ class LLMClient:
                 raise inner from None
             raise (LLMAuthError if is_auth_error(exc) else LLMError)(message) from None
         latency = time.perf_counter() - started
-        usage = getattr(response, "usage", None)
-        prompt_tokens = int(getattr(usage, "prompt_tokens", 0) or 0)
-        completion_tokens = int(getattr(usage, "completion_tokens", 0) or 0)
+        text, prompt_tokens, completion_tokens = response
         # A key echoed in a reply must not reach the trace, the cache or the log.
-        text = redact(response.choices[0].message.content or "")
+        text = redact(text)
         return Completion(text=text, model=model, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens,
-                          cost_usd=price(litellm, model, prompt_tokens, completion_tokens), latency_s=latency,
+                          cost_usd=price(model, prompt_tokens, completion_tokens), latency_s=latency,
                           cached=False, cache_key=key, sample_index=sample, attempts=attempts)
 
     def _time_left(self) -> float:

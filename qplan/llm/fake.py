@@ -2,7 +2,7 @@
 
 Tests ``enqueue()`` replies (text, an exception to raise, or a function of the messages)
 and read ``history`` — the messages of every request the model received. It runs behind the
-same litellm provider path as every other model, so the real client, cache and log are used.
+same client path (cache, call log, retries) as every other model, so the real client is used.
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
-"""qplan's own litellm providers: ``fake/`` (scripted), ``replay/`` and ``planbench/`` (recorded),
+"""qplan's own providers: ``fake/`` (scripted), ``replay/`` and ``planbench/`` (recorded),
 and ``local/``.
 
-They are registered in ``litellm.custom_provider_map`` so their calls take the same path
-through litellm, the cache and the call log as any hosted model.
+The client calls them directly (``own_provider``), behind the same cache, call log, retries
+and concurrency limit as any hosted model: importing litellm costs seconds of CPU in every
+process, and a replay or an offline run has no use for it. They are also registered in
+``litellm.custom_provider_map``, so ``litellm.completion("fake/...")`` answers the same way.
 """
 
 from __future__ import annotations
@@ -80,6 +82,18 @@ def _local(model: str, messages: list[dict], params: dict, metadata: dict) -> tu
 
 # provider prefix -> function (model, messages, params, metadata) -> (text, prompt tokens, completion tokens)
 ANSWERERS = {"fake": _fake, "replay": _recorded, "planbench": _planbench, "local": _local}
+
+
+def own_provider(model: str):
+    """How qplan's own provider answers ``model`` — a function (messages, params, metadata) ->
+    (text, prompt tokens, completion tokens) — or None when litellm routes it.
+
+    ``params`` holds the request's parameters that are set, as litellm hands them to a handler."""
+    prefix, slash, name = model.partition("/")
+    answer = ANSWERERS.get(prefix) if slash and name else None
+    if answer is None:
+        return None
+    return lambda messages, params, metadata: guarded(prefix, lambda: answer(name, messages, params, metadata))
 
 
 def register(litellm) -> None:
