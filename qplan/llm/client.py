@@ -245,6 +245,7 @@ class LLMClient:
             raise LLMAuthError(missing)
         set_params = {"temperature": params["temperature"],
                       **{name: params[name] for name in ("seed", "max_tokens", "stop") if params[name] is not None}}
+        self._time_left()  # past the run's deadline no call starts
         own = own_provider(model)
         if own is None:
             litellm = import_litellm()
@@ -257,25 +258,29 @@ class LLMClient:
             if api_key:
                 kwargs["api_key"] = api_key
 
-            def request() -> tuple[str, int, int]:
+            def prepare() -> None:
                 kwargs["timeout"] = self._time_left()  # each attempt gets what is left of the deadline
-                with concurrency_limit():
-                    response = litellm.completion(**kwargs)
+
+            def answer() -> tuple[str, int, int]:
+                response = litellm.completion(**kwargs)
                 usage = getattr(response, "usage", None)
                 return (response.choices[0].message.content or "", int(getattr(usage, "prompt_tokens", 0) or 0),
                         int(getattr(usage, "completion_tokens", 0) or 0))
         else:
-            def request() -> tuple[str, int, int]:
-                self._time_left()  # past the run's deadline no call starts
-                with concurrency_limit():
-                    return own(messages, dict(set_params), dict(metadata))
+            def prepare() -> None:
+                self._time_left()  # nor does a retry
+
+            def answer() -> tuple[str, int, int]:
+                return own(messages, dict(set_params), dict(metadata))
         attempts = 0
         started = time.perf_counter()
 
         def send():
             nonlocal started
-            started = time.perf_counter()
-            return request()
+            prepare()
+            with concurrency_limit():
+                started = time.perf_counter()
+                return answer()
 
         estimate = limits.estimate_tokens(messages, params["max_tokens"])
         try:
