@@ -125,10 +125,11 @@ def cache_key(model: str, messages: list[dict], params: dict, sample_index: int)
 
 def price(model: str, prompt_tokens: int, completion_tokens: int) -> float | None:
     """Cost in USD from litellm's price map, or None when it does not know the model."""
-    if model.split("/", 1)[0] in ("replay", "planbench", "local"):
+    provider = model.split("/", 1)[0]
+    if provider in ("replay", "planbench", "local"):
         return None
-    if own_provider(model) is not None and "litellm" not in sys.modules:
-        return None  # a scripted model has a price only if one was put in litellm's map (tests do)
+    if provider == "fake" and "litellm" not in sys.modules:
+        return None  # a scripted model has a price only if a test put one in litellm's map
     litellm = import_litellm()
     try:
         prompt_cost, completion_cost = litellm.cost_per_token(

@@ -90,7 +90,7 @@ def own_provider(model: str):
 
     ``params`` holds the request's parameters that are set, as litellm hands them to a handler."""
     prefix, slash, name = model.partition("/")
-    answer = ANSWERERS.get(prefix) if slash and name else None
+    answer = ANSWERERS.get(prefix) if slash else None
     if answer is None:
         return None
     return lambda messages, params, metadata: guarded(prefix, lambda: answer(name, messages, params, metadata))
@@ -105,22 +105,22 @@ def register(litellm) -> None:
         """One litellm handler per qplan provider; litellm calls ``completion`` with its whole
         argument list, of which qplan needs the model, messages, parameters and metadata."""
 
-        def __init__(self, provider: str, answer):
+        def __init__(self, provider: str):
             super().__init__()
             self.provider = provider
-            self.answer = answer
 
         def completion(self, model, messages, api_base, custom_prompt_dict, model_response, print_verbose,
                        encoding, api_key, logging_obj, optional_params, acompletion=None, litellm_params=None,
                        logger_fn=None, headers=None, timeout=None, client=None):
             metadata = dict((litellm_params or {}).get("metadata") or {})
-            text, prompt_tokens, completion_tokens = guarded(
-                self.provider, lambda: self.answer(model, messages, dict(optional_params), metadata))
+            # litellm hands over the model without its provider prefix.
+            answer = own_provider(f"{self.provider}/{model}")
+            text, prompt_tokens, completion_tokens = answer(messages, dict(optional_params), metadata)
             return _response(litellm, model, text, prompt_tokens, completion_tokens)
 
     litellm.custom_provider_map = [
         *[p for p in litellm.custom_provider_map if p.get("provider") not in ANSWERERS],
-        *[{"provider": name, "custom_handler": Handler(name, answer)} for name, answer in ANSWERERS.items()],
+        *[{"provider": name, "custom_handler": Handler(name)} for name in ANSWERERS],
     ]
     litellm.utils.custom_llm_setup()
     _registered = True
