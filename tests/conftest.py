@@ -110,6 +110,18 @@ def qplan_home(tmp_path_factory, monkeypatch):
     fake.reset()
 
 
+@pytest.fixture(autouse=True)
+def runtime_planners():
+    """Planner classes a test hands to the Python API stay registered for that test only."""
+    from qplan.planners import registry
+
+    saved = dict(registry._RUNTIME), dict(registry._CLASSES)
+    yield
+    for table, before in zip((registry._RUNTIME, registry._CLASSES), saved, strict=True):
+        table.clear()
+        table.update(before)
+
+
 @pytest.fixture
 def secret_env(monkeypatch):
     """A provider key the tests look for in every file a run writes (tests.integrity_helpers.SECRET)."""

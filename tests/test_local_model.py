@@ -45,7 +45,11 @@ def test_a_reply_does_not_depend_on_the_call_before_it():
     prompts = json.loads((Path(__file__).parent / "data" / "local_model_prompts.json").read_text())
     from qplan.llm.local import LocalModel
 
-    model = LocalModel(bundled_path())
+    model = LocalModel(bundled_path(), threads=1)
+    # The prompt (batch) threads follow the thread count too: llama-cpp-python would give them
+    # every core, and on a busy machine spinning threads doubled a call's CPU time.
+    params = model._llama.context_params
+    assert params.n_threads == params.n_threads_batch == 1
     try:
         alone = model.complete_prompt(prompts["second"], 0.0, 12, None, 0)
         model.complete_prompt(prompts["first"], 0.0, 12, None, 0)
@@ -79,7 +83,8 @@ def test_llama_cpp_server_through_litellm_records_usage(monkeypatch):
     port = free_port()
     server = subprocess.Popen(
         [sys.executable, "-m", "llama_cpp.server", "--host", "127.0.0.1", "--port", str(port),
-         "--model", str(bundled_path()), "--n_ctx", "2048", "--n_threads", "2"],
+         "--model", str(bundled_path()), "--n_ctx", "2048", "--n_threads", "1",
+         "--n_threads_batch", "1"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         base = f"http://127.0.0.1:{port}/v1"

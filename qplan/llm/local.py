@@ -70,7 +70,8 @@ def _silence_llama_cpp(llama_cpp) -> None:
 def default_threads() -> int:
     """Threads for llama.cpp: ``$QPLAN_LOCAL_THREADS``, else 2, or 1 on a machine already busier
     than its cores. llama.cpp's threads spin while they wait for each other; on an oversubscribed
-    machine two of them did the same call with 3-4 times the CPU time of one (measured, 2 cores)."""
+    machine two of them did the same call with 3-4 times the CPU time of one (measured, 2 cores).
+    Used for both the prompt (batch) and the reply (decode) threads."""
     import os
 
     explicit = os.environ.get("QPLAN_LOCAL_THREADS")
@@ -98,7 +99,10 @@ class LocalModel:
             raise MissingDependencyError(INSTALL_HINT) from exc
         _silence_llama_cpp(llama_cpp)
         self.path = path
-        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads or default_threads(),
+        threads = threads or default_threads()
+        # The prompt is evaluated with n_threads_batch, which llama-cpp-python otherwise sets to
+        # every core: most of a call's time is its prompt, so it must follow the same rule.
+        self._llama = Llama(model_path=str(path), n_ctx=n_ctx, n_threads=threads, n_threads_batch=threads,
                             verbose=False)
         self.n_ctx = int(self._llama.n_ctx())
         self._lock = threading.Lock()
