@@ -25,7 +25,7 @@ def test_ctrl_c_with_local_model_runs_in_flight_exits_130(tmp_path, qplan_home):
     env = {**os.environ, "PYTHONPATH": str(ROOT), "QPLAN_HOME": str(qplan_home)}
     process = subprocess.Popen(
         [sys.executable, "-m", "qplan", "bench", str(folder), "--planner", "boomerang", "--model",
-         "local/gemma3-270m", "--jobs", "2", "--max-steps", "20", "-o", "max_tokens=200", "--out", str(out)],
+         "local/gemma3-270m", "--jobs", "2", "--max-steps", "20", "-o", "max_tokens=60", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True, preexec_fn=ctrl_c_works)
     try:
         # Both runs start at once; wait until the model has answered at least one call, so
