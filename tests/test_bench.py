@@ -31,6 +31,7 @@ def comparable(path):
     return sorted(rows)
 
 
+@pytest.mark.slow
 def test_bench_writes_results_traces_and_manifest(tmp_path):
     folder = problem_folder(tmp_path)
     out = tmp_path / "run"
@@ -106,6 +107,7 @@ def test_jobs_4_equals_jobs_1_with_a_model(tmp_path):
     assert len(one) == 8 and one == four
 
 
+@pytest.mark.slow
 def test_max_cost_stops_starting_runs(tmp_path):
     folder = problem_folder(tmp_path, count=5)
     model = scripted("priced")

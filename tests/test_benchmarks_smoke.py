@@ -157,6 +157,7 @@ def test_every_script_takes_smoke_and_uses_the_shared_module():
         assert "record(" in text, f"{script} records no figure"
 
 
+@pytest.mark.slow
 def test_a_script_that_raises_fails_its_smoke_run(tmp_path, runner):
     probe = tmp_path / "probe"
     probe.mkdir()
@@ -166,6 +167,7 @@ def test_a_script_that_raises_fails_its_smoke_run(tmp_path, runner):
         run_smoke(tmp_path, "broken.py", folder=probe, runner=runner)
 
 
+@pytest.mark.slow
 def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path, runner):
     probe = tmp_path / "probe"
     probe.mkdir()

@@ -61,6 +61,7 @@ def test_unsolvable_problem_ends_with_no_plan(tmp_path):
     assert result.status == "no_plan" and not result.success and result.plan == []
 
 
+@pytest.mark.slow
 def test_wmq_matches_the_papers_recorded_classical_run():
     """The paper's 'fd' run is A*+LM-cut: its edges expanded equal evaluated states - 1."""
     runs = need_shared(SHARED / "paper_runs")

@@ -168,6 +168,7 @@ def test_text_describes_every_object_in_sentences():
     assert w.valid_actions(w.initial_state())[-1] in ("Pick up patty1 from table1 using robot1",)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", [f for f in FAMILIES if f != "cheese_burger"])
 def test_family_shortest_lengths_and_pruned_search_is_exact(family):
     w, data = load_task(FAMILY_DIR / f"{family}.json")

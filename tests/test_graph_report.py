@@ -126,6 +126,7 @@ def chromium() -> str:
     pytest.skip("headless Chromium is not installed (apt-get install chromium; make install does)")
 
 
+@pytest.mark.slow
 def test_the_html_report_and_the_problem_pages_render_their_graphs_in_chromium(report, tmp_path):
     browser = chromium()
     _, graphs, page = report

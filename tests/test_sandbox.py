@@ -100,6 +100,7 @@ def _group(pid: int) -> int | None:
         return None
 
 
+@pytest.mark.slow
 def test_a_jail_killed_for_overrunning_comes_back_with_its_functions():
     with Sandbox() as box:
         box.load("successor", "def successor(s):\n    import signal\n    signal.signal(signal.SIGALRM, "

@@ -123,6 +123,7 @@ def test_the_lock_is_refused_while_held_and_released_on_an_error(tmp_path):
         pass
 
 
+@pytest.mark.slow
 def test_workers_survive_nothing_after_a_normal_bench(tmp_path, qplan_home):
     folder = problem_folder(tmp_path, count=2)
     tag = new_tag()
