@@ -5,7 +5,9 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from tests.conftest import DOMAINS
+# Not from tests.conftest: Ray workers import this module (tests.ray_helpers), and conftest
+# imports pytest, a quarter of a CPU-second in every worker.
+DOMAINS = Path(__file__).resolve().parents[1] / "domains"
 
 
 def problem_folder(tmp_path: Path, count: int = 3, domain: str = "blocksworld") -> Path:
