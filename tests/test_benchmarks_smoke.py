@@ -60,7 +60,8 @@ def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH, ru
     env = {**os.environ, **(env or {}), "QPLAN_BENCH_FIGURES": str(figures), "QPLAN_HOME": str(tmp_path / "home"),
            "TMPDIR": str(tmp_path / "tmp"), "PYTHONPATH": os.pathsep.join([str(ROOT), str(BENCH)])}
     done = runner.run(folder / script, ["--smoke", *extra], cwd=tmp_path, env=env, timeout=timeout)
-    assert done.returncode == 0, f"{script} --smoke exited {done.returncode}:\n{done.stderr[-3000:]}"
+    assert done.returncode == 0, (f"{script} --smoke exited {done.returncode}:\n{done.stdout[-2000:]}\n"
+                                  f"{done.stderr[-3000:]}")
     assert "Traceback" not in done.stderr, done.stderr[-3000:]
     rows = [json.loads(line) for line in figures.read_text().splitlines()] if figures.exists() else []
     skipped = [r["skipped"] for r in rows if "skipped" in r]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import signal
 import threading
 
@@ -150,6 +151,36 @@ def test_a_manifest_with_other_settings_is_refused_by_name(tmp_path):
 def test_run_settings_refuse_values_of_the_wrong_type_or_range(bad):
     with pytest.raises(ValueError):
         RunSettings(**bad)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_while_the_executor_closes_ends_the_bench_as_interrupted_with_every_run_kept(tmp_path, signum):
+    """A Ray session takes seconds to disconnect after the last run is recorded; a Ctrl-C then
+    must end the bench as one at any other moment does, not escape it."""
+    made = []
+
+    class SlowToClose(InlineExecutor):
+        def close(self):
+            if not self.closed:
+                self.closed = True
+                signal.raise_signal(signum)  # as the user's Ctrl-C landing mid-close
+
+        def cancel(self):
+            made.append("cancelled")
+
+    cfg = config(tmp_path)
+    try:
+        outcome = Bench(cfg, executor=lambda c, r: SlowToClose()).run()
+    except KeyboardInterrupt:
+        pytest.fail("the signal escaped the bench: the CLI would print a bare 'interrupted'")
+    assert outcome.interrupted and made == ["cancelled"]
+    assert outcome.signal == (signal.SIGTERM if signum == signal.SIGTERM else None)
+    rows = list(iter_results(tmp_path / "run" / "results.jsonl"))
+    assert outcome.tally.done == len(rows) == 6
+    manifest = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert manifest["sessions"][-1]["ended"]
+    resumed = Bench(cfg, executor=lambda c, r: InlineExecutor()).run()
+    assert resumed.tally.skipped == 6 and resumed.tally.done == 0 and not resumed.interrupted
 
 
 def test_sigterm_inside_a_bench_is_ctrl_c_and_remembered():

@@ -47,7 +47,7 @@ def test_a_reply_does_not_depend_on_the_call_before_it():
 
     model = LocalModel(bundled_path(), threads=1)
     # The prompt (batch) threads follow the thread count too: llama-cpp-python would give them
-    # every core, and on a busy machine spinning threads doubled a call's CPU time.
+    # every core, and their spinning cost up to twice the CPU time of one thread.
     params = model._llama.context_params
     assert params.n_threads == params.n_threads_batch == 1
     try:

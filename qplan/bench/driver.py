@@ -194,14 +194,19 @@ class Bench:
             except KeyboardInterrupt:
                 executor.cancel()
                 return BenchOutcome(tally=Tally(total=len(runs)), interrupted=True, signal=signals.last_signal())
+            closed = False
             try:
                 rundir.prepare(self.out)
                 with rundir.RunDirLock(self.out):
                     outcome = self._run(executor, runs, on_result, on_start, on_launch)
+                closed = True
+                if _close(executor):
+                    outcome.interrupted = True
             except OSError as exc:  # a full disk, a folder made read-only under us
                 raise rundir.out_error(self.out, exc) from None
             finally:
-                executor.close()
+                if not closed:
+                    _close(executor)
         outcome.signal = signals.last_signal()
         return outcome
 
@@ -227,11 +232,14 @@ class Bench:
             executor.cancel()
         finally:
             self._stop.set()
-            with signals.recording():  # a second Ctrl-C waits for the session to be marked ended
-                try:
-                    self.write_manifest(previous, len(runs), tally, ended=True)
-                except OSError:
-                    pass  # the results are what matters; a full disk is reported by the caller
+            try:
+                with signals.recording():  # a second Ctrl-C waits for the session to be marked ended
+                    try:
+                        self.write_manifest(previous, len(runs), tally, ended=True)
+                    except OSError:
+                        pass  # the results are what matters; a full disk is reported by the caller
+            except KeyboardInterrupt:  # one that came while it was marked, once the loop was over
+                outcome.interrupted = True
         return outcome
 
     def _loop(self, executor, todo: list[RunSpec], tally: Tally, outcome: BenchOutcome, on_result,
@@ -296,3 +304,22 @@ class Bench:
         per_run = tally.cost / priced
         # Runs already in flight will spend too: start another only if all of them fit.
         return tally.cost + per_run * (in_flight + 1) > cap
+
+
+def _close(executor) -> bool:
+    """Close the executor; True when Ctrl-C (or SIGTERM) came while it closed. Closing can take
+    seconds (a Ray session disconnecting) after the last run is recorded: a signal then cuts the
+    close short and the bench ends as interrupted, with every finished run kept, as at any
+    other moment. Signals during that cut wait for its end."""
+    try:
+        executor.close()
+        return False
+    except KeyboardInterrupt:
+        pass
+    try:
+        with signals.recording():
+            executor.cancel()
+    except KeyboardInterrupt:
+        pass
+    return True
+
