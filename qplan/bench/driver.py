@@ -194,19 +194,16 @@ class Bench:
             except KeyboardInterrupt:
                 executor.cancel()
                 return BenchOutcome(tally=Tally(total=len(runs)), interrupted=True, signal=signals.last_signal())
-            closed = False
+            outcome = None
             try:
                 rundir.prepare(self.out)
                 with rundir.RunDirLock(self.out):
                     outcome = self._run(executor, runs, on_result, on_start, on_launch)
-                closed = True
-                if _close(executor):
-                    outcome.interrupted = True
             except OSError as exc:  # a full disk, a folder made read-only under us
                 raise rundir.out_error(self.out, exc) from None
             finally:
-                if not closed:
-                    _close(executor)
+                if _close(executor) and outcome is not None:
+                    outcome.interrupted = True
         outcome.signal = signals.last_signal()
         return outcome
 
