@@ -229,13 +229,14 @@ class Bench:
             executor.cancel()
         finally:
             self._stop.set()
-            try:
-                with signals.recording():  # a second Ctrl-C waits for the session to be marked ended
-                    try:
-                        self.write_manifest(previous, len(runs), tally, ended=True)
-                    except OSError:
-                        pass  # the results are what matters; a full disk is reported by the caller
-            except KeyboardInterrupt:  # one that came while it was marked, once the loop was over
+
+            def mark_ended() -> None:
+                try:
+                    self.write_manifest(previous, len(runs), tally, ended=True)
+                except OSError:
+                    pass  # the results are what matters; a full disk is reported by the caller
+
+            if _held(mark_ended):  # a Ctrl-C waits for the session to be marked ended
                 outcome.interrupted = True
         return outcome
 
@@ -312,11 +313,16 @@ def _close(executor) -> bool:
         executor.close()
         return False
     except KeyboardInterrupt:
-        pass
+        _held(executor.cancel)
+        return True
+
+
+def _held(step: Callable[[], None]) -> bool:
+    """Run ``step`` with Ctrl-C and SIGTERM held until it ends; True when one came meanwhile."""
     try:
         with signals.recording():
-            executor.cancel()
+            step()
     except KeyboardInterrupt:
-        pass
-    return True
+        return True
+    return False
 
