@@ -40,6 +40,41 @@ def unsolvable_problem(folder: Path) -> Path:
     return problem
 
 
+# The longest test files first (seconds per file in a two-worker run, largest first). xdist's
+# loadfile schedule hands files out in collection order, so a long file collected last would keep
+# one core busy while the other sits idle; longest-first keeps the end of the run short. A file
+# not named here keeps its usual place, after these.
+LONGEST_FIRST = [
+    "tests/test_benchmarks_smoke.py",  # 75 s
+    "tests/test_ray_executor.py",  # 58
+    "tests/test_val_agreement.py",  # 57
+    "tests/test_planners_local_model.py",  # 53
+    "tests/e2e/test_ray_faults.py",  # 52
+    "tests/e2e/test_example_package.py",  # 35
+    "tests/test_model_server_faults.py",  # 29
+    "tests/test_problem_sets.py",  # 25
+    "tests/e2e/test_ray_cluster_stop.py",  # 25
+    "tests/test_planbench_replay.py",  # 24
+    "tests/test_served_world.py",  # 21
+    "tests/test_cooking.py",  # 20
+    "tests/e2e/test_bench_process_faults.py",  # 20
+    "tests/test_sas_world.py",  # 20
+    "tests/test_bench.py",  # 17
+    "tests/test_report_tables.py",  # 17
+    "tests/e2e/test_bench_interrupt_local.py",  # 16
+    "tests/test_local_model.py",  # 15
+    "tests/test_usage_errors.py",  # 14
+    "tests/test_replay_cli.py",  # 13
+    "tests/test_autotos_replay.py",  # 12
+    "tests/e2e/test_ray_not_a_cluster.py",  # 11
+]
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {name: place for place, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))  # stable
+
+
 @pytest.fixture
 def planbench() -> Path:
     return need_shared(PLANBENCH)
