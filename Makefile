@@ -25,8 +25,10 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # The suite spreads over every core (pytest-xdist); a test file's tests stay in one worker, so a
-# module's Ray head or fault server is started once. test-fast leaves out the tests marked slow.
-PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadfile --durations=15
+# module's Ray head or fault server is started once. Files are handed out in collection order,
+# longest first (tests/conftest.py), not xdist's default of most tests first. test-fast leaves
+# out the tests marked slow.
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder --durations=15
 test: install
 	$(PYTEST)
 

@@ -40,10 +40,12 @@ def unsolvable_problem(folder: Path) -> Path:
     return problem
 
 
-# The longest test files first (seconds per file in a two-worker run, largest first). xdist's
-# loadfile schedule hands files out in collection order, so a long file collected last would keep
-# one core busy while the other sits idle; longest-first keeps the end of the run short. A file
-# not named here keeps its usual place, after these.
+# The longest test files first (seconds per file in a two-worker run, largest first). With
+# --no-loadscope-reorder (make test) xdist's loadfile schedule hands files out in collection
+# order, so a long file collected last would keep one core busy while the other sits idle;
+# longest-first keeps the end of the run short. (xdist's own order, most tests first, sent the
+# two-test VAL file, about a minute, out near the end.) A file not named here keeps its usual
+# place, after these.
 LONGEST_FIRST = [
     "tests/test_benchmarks_smoke.py",  # 75 s
     "tests/test_ray_executor.py",  # 58
