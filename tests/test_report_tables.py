@@ -248,6 +248,26 @@ def test_html_report_renders_with_its_figures_in_headless_chromium(mixed_page, t
     assert _pixels_like(_screenshot(browser, bare, tmp_path / "bare.png"), look("boomerang").colour) < 20
 
 
+@pytest.mark.slow
+def test_the_page_fits_a_1280_pixel_window_and_the_wide_table_scrolls_inside_it(mixed_page, tmp_path):
+    import html
+    import re
+
+    # Chromium lays the page out in a 1280-pixel window; a script at the end of the body writes
+    # what it measured into the title, which --dump-dom then prints.
+    probe = tmp_path / "probe.html"
+    script = ("<script>const t = document.querySelector('table.results');"
+              "document.title = JSON.stringify({page: document.documentElement.scrollWidth,"
+              " table: t.scrollWidth, box: t.parentElement.clientWidth});</script>")
+    probe.write_text(mixed_page.read_text().replace("</body>", script + "</body>"))
+    dom = subprocess.run([_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1280,900",
+                          "--dump-dom", probe.resolve().as_uri()], check=True, capture_output=True, text=True,
+                         timeout=120).stdout
+    sizes = json.loads(html.unescape(re.search(r"<title>(.*?)</title>", dom, re.S).group(1)))
+    assert sizes["page"] <= 1280, sizes  # no sideways scrolling of the whole page
+    assert sizes["table"] > sizes["box"], sizes  # the table is wider than its box: the box scrolls
+
+
 def test_all_solved_and_none_solved_groups_plot(tmp_path):
     # Wilson bounds at 0 % and 100 % used to come out a hair past the rate and break error bars.
     # 6 of 6 gives an upper bound of 0.9999999999999999 (the demo's blocksworld classical runs of length 4).

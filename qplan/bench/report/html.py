@@ -23,6 +23,8 @@ STYLE = (
     "dl.key dt{font-weight:bold;float:left;clear:left;margin-right:0.5em}dl.key dd{margin:0 0 0.3em 0}"
     "figure{display:inline-block;margin:1em 1em 1em 0;vertical-align:top;max-width:580px}"
     "img{max-width:580px;border:1px solid #ddd}figcaption{font-size:13px;color:#444}"
+    # The results table has twenty-odd columns: it scrolls inside the page's width, the page not.
+    "div.wide{overflow-x:auto;max-width:100%}"
 )
 LEFT = ("domain", "planner", "model")
 
@@ -105,7 +107,8 @@ def results_table(rows: list[Row], reference: bool) -> str:
         cells = "".join(f'<td class="{"l" if n in LEFT else ""}">{_e(v)}</td>' for n, v in zip(names, row_values,
                                                                                               strict=True))
         out.append(f'<tr class="{"paper" if paper else "run"}">{cells}</tr>')
-    return f"<table class=\"results\"><thead><tr>{head}</tr></thead><tbody>{''.join(out)}</tbody></table>"
+    return (f"<div class=\"wide\"><table class=\"results\"><thead><tr>{head}</tr></thead>"
+            f"<tbody>{''.join(out)}</tbody></table></div>")
 
 
 def column_key(rows: list[Row]) -> str:
