@@ -2,7 +2,9 @@
 the default table reads at 80 columns, plots keep one look per planner, and the HTML page
 says how the runs were made and renders with its figures in headless Chromium."""
 
+import html
 import json
+import re
 import shutil
 import subprocess
 
@@ -250,9 +252,6 @@ def test_html_report_renders_with_its_figures_in_headless_chromium(mixed_page, t
 
 @pytest.mark.slow
 def test_the_page_fits_a_1280_pixel_window_and_the_wide_table_scrolls_inside_it(mixed_page, tmp_path):
-    import html
-    import re
-
     # Chromium lays the page out in a 1280-pixel window; a script at the end of the body writes
     # what it measured into the title, which --dump-dom then prints.
     probe = tmp_path / "probe.html"

@@ -24,7 +24,7 @@ STYLE = (
     "figure{display:inline-block;margin:1em 1em 1em 0;vertical-align:top;max-width:580px}"
     "img{max-width:580px;border:1px solid #ddd}figcaption{font-size:13px;color:#444}"
     # The results table has twenty-odd columns: it scrolls inside the page's width, the page not.
-    "div.wide{overflow-x:auto;max-width:100%}"
+    "div.wide{overflow-x:auto}"
 )
 LEFT = ("domain", "planner", "model")
 
