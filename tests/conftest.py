@@ -77,6 +77,46 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))  # stable
 
 
+# The files whose tests join the `ray_cluster` head: one work unit for pytest-xdist, so they
+# run on one worker, one after the other, and share one head (a head costs about 5 CPU-seconds
+# and 5-10 s to start). Their Ray waits then overlap the other worker's CPU-bound files.
+ONE_RAY_HEAD = ("tests/test_benchmarks_smoke.py", "tests/test_ray_executor.py", "tests/e2e/test_ray_faults.py")
+
+
+@pytest.hookimpl(optionalhook=True)  # a run without pytest-xdist has no such hook
+def pytest_xdist_make_scheduler(config, log):
+    """``--dist loadfile`` (make test), with the ONE_RAY_HEAD files as a single unit."""
+    if config.getoption("dist") != "loadfile":
+        return None  # xdist's own scheduler for any other mode
+    from xdist.scheduler import LoadFileScheduling
+
+    class OneRayHead(LoadFileScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            return work_unit(nodeid)
+
+    return OneRayHead(config, log)
+
+
+def work_unit(nodeid: str) -> str:
+    """The test's file, or one name for all the ONE_RAY_HEAD files."""
+    path = nodeid.split("::", 1)[0]
+    return "ray head: " + ", ".join(ONE_RAY_HEAD) if path in ONE_RAY_HEAD else path
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """A throwaway Ray head on 127.0.0.1 (tests.ray_head), started on first use and shared by
+    every test of this pytest process that needs a running cluster it does not stop."""
+    pytest.importorskip("ray", reason="the ray extra is not installed")
+    from tests.ray_head import HeadFailed, head_node
+
+    try:
+        with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
+            yield head
+    except HeadFailed as exc:
+        pytest.fail(str(exc))
+
+
 @pytest.fixture
 def planbench() -> Path:
     return need_shared(PLANBENCH)

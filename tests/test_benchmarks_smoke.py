@@ -20,7 +20,6 @@ from pathlib import Path
 
 import pytest
 
-from tests.ray_head import head_node
 from tests.smoke_runner import Runner
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +27,7 @@ BENCH = ROOT / "benchmarks"
 SHARED = ROOT.parent / "shared"
 TOOLS = {"common.py", "run_all.py", "compare.py"}  # not benchmarks themselves; tested below
 SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if p.name not in TOOLS)
-# These need a Ray head node (the fixture's, 10-30 s to start on 2 cores), so they run in their own slow test.
+# These need a Ray head node (the session's ray_cluster, 10-30 s to start on 2 cores), so they run in their own slow test.
 RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"], "ray_faults.py": []}
 LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
 # Scripts whose input is the paper's data in ../shared (absent from a bare clone).
@@ -43,12 +42,10 @@ def runner():
     started.close()
 
 
-@pytest.fixture(scope="module")
-def ray_head():
-    """One head for every Ray benchmark here, as ``common.ray_cluster`` would start it."""
-    pytest.importorskip("ray", reason="the ray extra is not installed")
-    with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
-        yield head
+@pytest.fixture
+def ray_head(ray_cluster):
+    """The session's head (tests/conftest.py), as ``common.ray_cluster`` would start it."""
+    return ray_cluster
 
 
 def run_smoke(tmp_path: Path, script: str, *extra: str, folder: Path = BENCH, runner: Runner,
@@ -177,7 +174,6 @@ def test_a_script_that_records_nothing_fails_its_smoke_run(tmp_path, runner):
         run_smoke(tmp_path, "quiet.py", folder=probe, runner=runner)
 
 
-# Last in the file, so the module's Ray head stops as soon as they are done.
 @pytest.mark.slow
 @pytest.mark.parametrize("script", sorted(RAY))
 def test_ray_benchmark_runs_at_smoke_size_and_prints_its_figures(tmp_path, runner, ray_head, script):

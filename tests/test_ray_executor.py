@@ -1,7 +1,7 @@
 """``qplan bench --executor ray`` against a real Ray cluster on 127.0.0.1 (2 CPUs).
 
-One head node is started for the module with ``ray start --head --block`` and stopped at
-the end. The Ctrl-C test's bench connects to it through ``--ray-address`` from a fresh
+The head node is the session's ``ray_cluster`` (tests/conftest.py: ``ray start --head --block``
+on free ports, stopped when the pytest process ends). The Ctrl-C test's bench connects to it through ``--ray-address`` from a fresh
 ``qplan bench`` process, as a user's would; the in-process benches share one connection
 that the CLI then uses as it is (Ray starts worker processes per driver, and each new one
 imports qplan, pddlgym and litellm: reusing them keeps the module fast). The workers'
@@ -30,7 +30,6 @@ from qplan.llm.store import Store
 from tests import ray_helpers
 from tests.bench_helpers import problem_folder
 from tests.conftest import ctrl_c_works
-from tests.ray_head import HeadFailed, head_node
 from tests.test_bench import comparable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,16 +46,12 @@ class Cluster:
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    try:
-        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
-            control = head.temp / "control"
-            control.mkdir()
-            yield Cluster(address=head.address, control=control,
-                          env={"RAY_AUTH_TOKEN": head.token, "PYTHONPATH": str(ROOT),
-                               "QPLAN_TEST_CONTROL": str(control)})
-    except HeadFailed as exc:
-        pytest.fail(str(exc))
+def cluster(ray_cluster):
+    control = ray_cluster.temp / "control"
+    control.mkdir(exist_ok=True)
+    return Cluster(address=ray_cluster.address, control=control,
+                   env={"RAY_AUTH_TOKEN": ray_cluster.token, "PYTHONPATH": str(ROOT),
+                        "QPLAN_TEST_CONTROL": str(control)})
 
 
 @pytest.fixture

@@ -2,7 +2,13 @@
 
 from types import SimpleNamespace
 
-from tests.conftest import LONGEST_FIRST, ROOT, pytest_collection_modifyitems
+from tests.conftest import (
+    LONGEST_FIRST,
+    ONE_RAY_HEAD,
+    ROOT,
+    pytest_collection_modifyitems,
+    work_unit,
+)
 
 
 def test_every_file_named_longest_first_exists():
@@ -23,3 +29,13 @@ def test_this_run_collected_the_named_files_first(request):
     files = list(dict.fromkeys(item.nodeid.split("::", 1)[0] for item in request.session.items))
     named = [name for name in LONGEST_FIRST if name in files]
     assert files[:len(named)] == named
+
+
+def test_the_files_that_share_a_ray_head_are_one_work_unit_and_others_one_each():
+    assert [name for name in ONE_RAY_HEAD if not (ROOT / name).is_file()] == []
+    assert len({work_unit(name + "::t") for name in ONE_RAY_HEAD}) == 1
+    others = ["tests/test_cli.py::a", "tests/test_cli.py::b[x]", "tests/e2e/test_ray_cluster_stop.py::c"]
+    assert [work_unit(name) for name in others] == ["tests/test_cli.py", "tests/test_cli.py",
+                                                     "tests/e2e/test_ray_cluster_stop.py"]
+    # in LONGEST_FIRST, so each file's tests stay together inside the unit (its module fixtures set up once)
+    assert set(ONE_RAY_HEAD) <= set(LONGEST_FIRST)

@@ -34,7 +34,7 @@ def test_an_address_that_is_not_ray_fails_in_one_line_before_anything_is_written
     address = f"127.0.0.1:{listener.getsockname()[1]}"
     try:
         # With a token Ray gets as far as the connection, where a port that is not Ray's hangs it.
-        done = finish([*bench_args(folder, out, address), "--ray-connect-timeout", "8"],
+        done = finish([*bench_args(folder, out, address), "--ray-connect-timeout", "5"],
                       {"RAY_AUTH_TOKEN": "0" * 64})
     finally:
         listener.close()
