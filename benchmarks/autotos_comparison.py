@@ -13,7 +13,7 @@ from pathlib import Path
 
 from common import options, record, size, skip
 
-from qplan.bench.replay.autotos import comparison_row, tos_from_log
+from qplan.bench.replay.autotos import comparison_row, read_log, tos_from_log
 from qplan.sandbox.jail import Sandbox
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
@@ -30,17 +30,17 @@ def main() -> None:
         skip(f"no AutoToS logs at {root} (../shared/autotos)")
         return
     rows = {}
-    folders = sorted(p for p in root.iterdir() if p.is_dir())[: size(None, 1)]  # --smoke: one log of one setting
+    folders = sorted(p for p in root.iterdir() if p.is_dir())[: size(None, 1)]  # --smoke: one setting
     with Sandbox() as box:
         for folder in folders:
-            logs = sorted(folder.glob("*.txt"))[: size(None, 1)]
+            logs = chosen(folder)
             if logs:
                 rows[folder.name.removesuffix("_logs")] = comparison_row(logs, sandbox=box)
                 print(folder.name, {k: v for k, v in rows[folder.name.removesuffix('_logs')].items()
                                     if k != "per_log"}, file=sys.stderr, flush=True)
         # ToS: the same runs' first two replies, no tests.
         for folder in folders:
-            runs = [tos_from_log(log, sandbox=box).summary() for log in sorted(folder.glob("*.txt"))[: size(None, 1)]]
+            runs = [tos_from_log(log, sandbox=box).summary() for log in chosen(folder)]
             if runs:
                 problems = 502 * len(runs)
                 rows["tos:" + folder.name.removesuffix("_logs")] = {
@@ -55,6 +55,20 @@ def main() -> None:
         record(f"{name} success per problem", row["success"], "share", note=f"{row.get('runs', '?')} runs")
         record(f"{name} WMQ per problem", row["wmq_per_problem"], "WMQ")
     print(json.dumps(rows, indent=1))
+
+
+def chosen(folder: Path) -> list[Path]:
+    """Every log of a setting; under --smoke one, a run that stopped before the search where
+    there is one (its replay searches none of the 502 instances; ToS from it still does)."""
+    logs = sorted(folder.glob("*.txt"))
+    if not size(False, True):
+        return logs
+    return sorted(logs, key=searched)[:1]  # False first; sorted() keeps the names' order among equals
+
+
+def searched(log: Path) -> bool:
+    """Whether the recorded run got to the search (its outcome line, 'Success: N, failure: M, ...')."""
+    return any(line.startswith("Success: ") for line in read_log(log).system)
 
 
 if __name__ == "__main__":
