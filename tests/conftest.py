@@ -108,14 +108,10 @@ def ray_cluster():
     """A throwaway Ray head on 127.0.0.1 (tests.ray_head), started on first use and shared by
     every test of this pytest process that needs a running cluster it does not stop."""
     pytest.importorskip("ray", reason="the ray extra is not installed")
-    from tests.ray_head import HeadFailed, head_node
+    from tests.ray_head import ONE_WORKER_AT_A_TIME, HeadFailed, head_node
 
-    # Workers start one at a time: by default a lease Ray cannot fill at once starts as many
-    # workers as the node has CPUs (measured: two for a lone task), and on 2 cores the one that
-    # never runs a task costs about 0.7 CPU-seconds per bench.
-    env = {"PYTHONPATH": str(ROOT), "RAY_worker_maximum_startup_concurrency": "1"}
     try:
-        with head_node(cpus=2, object_store_mb=200, env=env) as head:
+        with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT), **ONE_WORKER_AT_A_TIME}) as head:
             yield head
     except HeadFailed as exc:
         pytest.fail(str(exc))

@@ -28,6 +28,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 RAY = Path(sys.executable).parent / "ray"
+# For the tests' heads: workers start one at a time. By default a lease Ray cannot fill at once
+# starts as many workers as the node has CPUs (measured: two for a lone task), and on 2 cores
+# the one that never runs a task costs about 0.7 CPU-seconds per bench. The benchmarks' heads
+# (benchmarks/common.py) keep Ray's default, as a user's cluster has it.
+ONE_WORKER_AT_A_TIME = {"RAY_worker_maximum_startup_concurrency": "1"}
 
 
 @dataclass
