@@ -40,40 +40,42 @@ def unsolvable_problem(folder: Path) -> Path:
     return problem
 
 
-# The longest test files first (seconds per file in a two-worker run, largest first). With
+# The order files are handed out in (seconds per file in a two-worker run). With
 # --no-loadscope-reorder (make test) xdist's loadfile schedule hands files out in collection
-# order, so a long file collected last would keep one core busy while the other sits idle;
-# longest-first keeps the end of the run short. (xdist's own order, most tests first, sent the
-# two-test VAL file, about a minute, out near the end.) A file not named here keeps its usual
-# place, after these.
-LONGEST_FIRST = [
-    "tests/test_benchmarks_smoke.py",  # 75 s
-    "tests/test_ray_executor.py",  # 58
-    "tests/test_val_agreement.py",  # 57
-    "tests/test_planners_local_model.py",  # 53
-    "tests/e2e/test_ray_faults.py",  # 52
-    "tests/e2e/test_example_package.py",  # 35
-    "tests/test_model_server_faults.py",  # 29
-    "tests/test_problem_sets.py",  # 25
-    "tests/e2e/test_ray_cluster_stop.py",  # 25
-    "tests/test_planbench_replay.py",  # 24
-    "tests/test_served_world.py",  # 21
-    "tests/test_cooking.py",  # 20
-    "tests/e2e/test_bench_process_faults.py",  # 20
-    "tests/test_sas_world.py",  # 20
-    "tests/test_bench.py",  # 17
-    "tests/test_report_tables.py",  # 17
-    "tests/e2e/test_bench_interrupt_local.py",  # 16
-    "tests/test_local_model.py",  # 15
-    "tests/test_usage_errors.py",  # 14
-    "tests/test_replay_cli.py",  # 13
-    "tests/test_autotos_replay.py",  # 12
-    "tests/e2e/test_ray_not_a_cluster.py",  # 11
+# order, to whichever worker is free. First the Ray files (one unit, see ONE_RAY_HEAD; they
+# mostly wait on Ray's processes), and beside them the files that keep a core busy; then files
+# that mostly wait (servers, timeouts, retries' backoff), each followed by a busy one, so that
+# two waits seldom meet; the short files last, so the run ends evenly. (xdist's own order, most
+# tests first, sent the two-test VAL file, about a minute, out near the end.) A file not named
+# here keeps its usual place, after these.
+FILE_ORDER = [
+    "tests/test_benchmarks_smoke.py",  # 70-80 s, Ray
+    "tests/test_ray_executor.py",  # 38, Ray
+    "tests/e2e/test_ray_faults.py",  # 57, Ray
+    "tests/test_val_agreement.py",  # 35-42, busy
+    "tests/test_planners_local_model.py",  # 43, busy
+    "tests/test_planbench_replay.py",  # 20-25, busy
+    "tests/test_cooking.py",  # 22-24, busy
+    "tests/test_sas_world.py",  # 17-26, busy
+    "tests/test_problem_sets.py",  # 19, busy
+    "tests/e2e/test_example_package.py",  # 19-29, waits
+    "tests/test_report_tables.py",  # 16-17, busy
+    "tests/test_model_server_faults.py",  # 27, waits
+    "tests/test_bench.py",  # 16-17, busy
+    "tests/e2e/test_ray_cluster_stop.py",  # 19-25, waits
+    "tests/test_local_model.py",  # 11-13, busy
+    "tests/test_served_world.py",  # 18, waits
+    "tests/test_replay_cli.py",  # 9-10, busy
+    "tests/e2e/test_bench_process_faults.py",  # 15-17
+    "tests/test_usage_errors.py",  # 9-10
+    "tests/e2e/test_bench_interrupt_local.py",  # 8
+    "tests/test_autotos_replay.py",  # 7
+    "tests/e2e/test_ray_not_a_cluster.py",  # 9, waits
 ]
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    rank = {name: place for place, name in enumerate(LONGEST_FIRST)}
+    rank = {name: place for place, name in enumerate(FILE_ORDER)}
     items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))  # stable
 
 
