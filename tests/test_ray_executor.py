@@ -2,10 +2,11 @@
 
 The head node is the session's ``ray_cluster`` (tests/conftest.py: ``ray start --head
 --block`` on free ports, stopped when the pytest process ends). The Ctrl-C test's bench
-connects to it through ``--ray-address`` from a fresh ``qplan bench`` process, as a user's would; the in-process benches share one connection
-that the CLI then uses as it is (Ray starts worker processes per driver, and each new one
-imports qplan, pddlgym and litellm: reusing them keeps the module fast). The workers'
-scripted model is steered through ``tests.ray_helpers``.
+connects to it through ``--ray-address`` from a fresh ``qplan bench`` process, as a user's
+would; the in-process benches share one connection that the CLI then uses as it is (Ray
+starts worker processes per driver, and each new one imports qplan, pddlgym and litellm:
+reusing them keeps the module fast). The workers' scripted model is steered through
+``tests.ray_helpers``.
 """
 
 from __future__ import annotations
