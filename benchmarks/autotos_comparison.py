@@ -61,7 +61,7 @@ def chosen(folder: Path) -> list[Path]:
     """Every log of a setting; under --smoke one, a run that stopped before the search where
     there is one (its replay searches none of the 502 instances; ToS from it still does)."""
     logs = sorted(folder.glob("*.txt"))
-    if not size(False, True):
+    if size(True, False):  # the full run
         return logs
     return sorted(logs, key=searched)[:1]  # False first; sorted() keeps the names' order among equals
 

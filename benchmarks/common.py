@@ -188,7 +188,7 @@ def ray_cluster(cpus: int = 2, address: str | None = None):
     @contextmanager
     def cluster():
         try:
-            with head_node(cpus=cpus, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
+            with head_node(cpus=cpus, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}, ray_defaults=True) as head:
                 os.environ["RAY_AUTH_TOKEN"] = head.token
                 yield head.address
         except HeadFailed as exc:

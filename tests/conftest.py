@@ -110,10 +110,10 @@ def ray_cluster():
     """A throwaway Ray head on 127.0.0.1 (tests.ray_head), started on first use and shared by
     every test of this pytest process that needs a running cluster it does not stop."""
     pytest.importorskip("ray", reason="the ray extra is not installed")
-    from tests.ray_head import ONE_WORKER_AT_A_TIME, HeadFailed, head_node
+    from tests.ray_head import HeadFailed, head_node
 
     try:
-        with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT), **ONE_WORKER_AT_A_TIME}) as head:
+        with head_node(cpus=2, object_store_mb=200, env={"PYTHONPATH": str(ROOT)}) as head:
             yield head
     except HeadFailed as exc:
         pytest.fail(str(exc))

@@ -15,7 +15,6 @@ from qplan.bench.keys import result_key
 from qplan.bench.results import ResultsFile, iter_results
 from tests import ray_helpers
 from tests.conftest import ctrl_c_works
-from tests.ray_head import ONE_WORKER_AT_A_TIME
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -106,10 +105,10 @@ def head_stop_trial(folder: Path, out: Path, control: Path, head_node, total: in
 
     (control / "latency").write_text("0.5")
     results = out / "results.jsonl"
-    with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT), **ONE_WORKER_AT_A_TIME}) as head:
+    with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}) as head:
         proc = start(bench_args(folder, out, head.address), env_for(head, control))
         # The cluster to resume on comes up while the first one serves the bench.
-        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT), **ONE_WORKER_AT_A_TIME}, wait=False) as again:
+        with head_node(cpus=2, object_store_mb=100, env={"PYTHONPATH": str(ROOT)}, wait=False) as again:
             deadline = time.time() + 180
             while time.time() < deadline and proc.poll() is None and len(keys(results)) < 2:
                 time.sleep(0.05)

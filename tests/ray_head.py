@@ -28,10 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 RAY = Path(sys.executable).parent / "ray"
-# For the tests' heads: workers start one at a time. By default a lease Ray cannot fill at once
-# starts as many workers as the node has CPUs (measured: two for a lone task), and on 2 cores
-# the one that never runs a task costs about 0.7 CPU-seconds per bench. The benchmarks' heads
-# (benchmarks/common.py) keep Ray's default, as a user's cluster has it.
+# Workers start one at a time: by default a lease Ray cannot fill at once starts as many workers
+# as the node has CPUs (measured: two for a lone task), and on 2 cores the one that never runs a
+# task costs about 0.7 CPU-seconds per bench.
 ONE_WORKER_AT_A_TIME = {"RAY_worker_maximum_startup_concurrency": "1"}
 
 
@@ -90,8 +89,10 @@ def free_ports(count: int) -> list[int]:
 
 @contextmanager
 def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | None = None,
-              python: Path | None = None, wait: bool = True) -> Iterator[Head]:
+              python: Path | None = None, wait: bool = True, ray_defaults: bool = False) -> Iterator[Head]:
     """``python``: the interpreter of another environment, whose workers then run in it.
+    ``ray_defaults``: start workers as Ray does by default (for the benchmarks that time Ray, as a
+    user's cluster has it); otherwise one at a time, see below.
     ``wait=False`` yields at once, so the caller can do other work while the node starts; it
     then calls ``Head.wait_up()`` before using it."""
     token = secrets.token_hex(32)
@@ -113,7 +114,8 @@ def head_node(cpus: int = 2, object_store_mb: int = 100, env: dict[str, str] | N
         # Stopped at once, as `ray stop` stops a node: on SIGTERM `ray start --block` would first
         # drain the node for up to 30 s (for Ray Serve's proxies), with a bench's driver attached.
         env={**os.environ, **(env or {}), "RAY_AUTH_TOKEN": token, "RAY_USAGE_STATS_ENABLED": "0",
-             "RAY_prestart_worker_first_driver": "false", "RAY_GRACEFUL_SHUTDOWN_DRAIN_TIMEOUT_S": "0"},
+             "RAY_prestart_worker_first_driver": "false", "RAY_GRACEFUL_SHUTDOWN_DRAIN_TIMEOUT_S": "0",
+             **({} if ray_defaults else ONE_WORKER_AT_A_TIME)},
         stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     head = Head(address=f"127.0.0.1:{gcs}", token=token, temp=temp, proc=proc)
     try:

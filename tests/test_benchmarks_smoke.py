@@ -27,7 +27,7 @@ BENCH = ROOT / "benchmarks"
 SHARED = ROOT.parent / "shared"
 TOOLS = {"common.py", "run_all.py", "compare.py"}  # not benchmarks themselves; tested below
 SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if p.name not in TOOLS)
-# These need a Ray head node (the session's ray_cluster, 10-30 s to start on 2 cores), so they run in their own slow test.
+# These need a Ray head node (the session's ray_cluster, 10-30 s to start on 2 cores): their own slow test.
 RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"], "ray_faults.py": []}
 LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
 # Scripts whose input is the paper's data in ../shared (absent from a bare clone).

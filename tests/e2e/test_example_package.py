@@ -83,15 +83,14 @@ def test_solve_and_bench_locally_and_through_serve_world_agree(venv, tmp_path):
 
 
 def test_bench_on_ray_gives_the_local_results_for_files_and_a_served_world(venv, tmp_path):
-    from tests.ray_head import ONE_WORKER_AT_A_TIME, HeadFailed, head_node
+    from tests.ray_head import HeadFailed, head_node
 
     problems = EXAMPLE / "problems"
     files = [str(problems / "p01.tiles"), str(problems / "p02.tiles")]
     common = ["--planner", "bfs,greedy-unmet", "--budget", "2000"]
     try:
         # The head node comes up while the world server starts and the local bench runs.
-        with head_node(cpus=2, env={"PYTHONPATH": env()["PYTHONPATH"], **ONE_WORKER_AT_A_TIME}, python=venv,
-                       wait=False) as head, \
+        with head_node(cpus=2, env={"PYTHONPATH": env()["PYTHONPATH"]}, python=venv, wait=False) as head, \
                 serving(problems / "p02.tiles", python=str(venv)) as served:
             run(venv, "bench", *files, *common, "--out", str(tmp_path / "local"))
             head.wait_up()

@@ -6,8 +6,9 @@ The cluster stopped mid-bench is tests/e2e/test_ray_cluster_stop.py, an address 
 Ray tests/e2e/test_ray_not_a_cluster.py: one file each, so that pytest-xdist's loadfile can
 put them on different workers. This test's head node is the session's throwaway
 ``ray_cluster`` (tests/conftest.py), which no test stops. The interrupted benches are ``qplan
-bench`` processes, as a user's; so are the resumes. (Resuming in this process instead failed once: a pytest worker that had
-joined another test's cluster keeps that cluster's auth token, and Ray refused this one.)
+bench`` processes, as a user's; so are the resumes. (Resuming in this process instead failed
+once: a pytest worker that had joined another test's cluster keeps that cluster's auth token,
+and Ray refused this one.)
 """
 
 from __future__ import annotations
