@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from qplan.bench.replay.autotos import read_log, replay_log
+from qplan.bench.replay.autotos import Log, Replayed, compare, read_log, recorded_outcome, replay_log
+from qplan.planners import autotos_text as say
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
 STOPPED = "gpt4-noval_logs/script_log_20240802_134546.txt"  # ten replies, then the iteration limit
@@ -56,3 +57,33 @@ def test_a_full_run_reproduces_its_outcome_through_the_cli():
     assert summary["reproduced"] and (summary["success"], summary["failure"]) == (502, 0)
     assert (summary["expansions"], summary["generated"]) == (50484, 130127)
     assert summary["wmq"] > 502  # every plan is checked in the world
+
+
+def _outcome_log(outcome: str) -> Log:
+    events = [("system", "Successor Completeness Test Passed"), ("system", outcome)]
+    return Log(path=Path("x-noval_logs/run.txt"), domain="blocks", complex_validation=False, replies=[],
+               prompts=[], system=[text for _, text in events], events=events)
+
+
+def _replayed(log_: Log, success: int, timed_out: int) -> Replayed:
+    ours = [log_.events[0], ("system", say.outcome(success, 502 - success, 10, 20))]
+    return Replayed(log=log_, events=ours, stop=None, success=success, failure=502 - success, expansions=10,
+                    generated=20, wmq=0, llm_calls=4, replies_left=0, instances=502, timed_out=timed_out)
+
+
+def test_the_recorded_outcome_is_read_for_both_domains():
+    assert recorded_outcome(_outcome_log(say.outcome(369, 133, 259783, 448026))) == (369, 133)
+    assert recorded_outcome(_outcome_log("Total success: 7, failure: 3, total expansions 5, total generated 9")) \
+        == (7, 3)
+    assert recorded_outcome(_outcome_log("Maximum iterations reached for completeness test. Process stopped.")) \
+        is None
+
+
+def test_a_recorded_outcome_no_time_limit_can_give_is_called_so():
+    recorded = _outcome_log(say.outcome(369, 133, 259783, 448026))
+    beyond = compare(recorded, _replayed(recorded, success=332, timed_out=27))
+    assert any("time limits here" in d for d in beyond)
+    assert any("recorded 369 successes" in d and "at most 359" in d for d in beyond)
+    # Had the timed-out searches been solved, the record would be reachable: only the speed is blamed.
+    within = compare(recorded, _replayed(recorded, success=350, timed_out=27))
+    assert within and not any("at most" in d for d in within)

@@ -430,6 +430,18 @@ def _same_initial(recorded: str, ours: str) -> bool:
     return recorded.split() == ours.split()
 
 
+_OUTCOME = re.compile(r"(?:Total s|S)uccess: (\d+), failure: (\d+)")
+
+
+def recorded_outcome(log: Log) -> tuple[int, int] | None:
+    """The recorded run's (successes, failures), or None when it stopped before the search."""
+    for line in reversed(log.system):
+        found = _OUTCOME.match(line)
+        if found:
+            return int(found[1]), int(found[2])
+    return None
+
+
 def compare(log: Log, replayed: Replayed) -> list[str]:
     """Every way qplan's run differs from the recorded one (empty when it is reproduced)."""
     out = []
@@ -448,6 +460,12 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
     if ours != recorded and replayed.timed_out:
         out.append(f"{replayed.timed_out} instances hit AutoToS's time limits here (2 s per instance, 1 s per "
                    "call): their counts and verdicts depend on the machine's speed")
+    outcome = recorded_outcome(log)
+    most = replayed.success + replayed.timed_out
+    if outcome and replayed.stop is None and replayed.instances and outcome[0] > most:
+        out.append(f"no machine's speed explains the recorded {outcome[0]} successes: a time limit can only fail "
+                   f"an instance, and with every timed-out instance solved these replies solve at most {most} "
+                   "here")
     if ours != recorded:
         a = [f"{k}: {t}" for k, t in recorded]
         b = [f"{k}: {t}" for k, t in ours]
