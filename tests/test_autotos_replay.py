@@ -73,8 +73,7 @@ def _replayed(log_: Log, success: int, timed_out: int) -> Replayed:
 
 def test_the_recorded_outcome_is_read_for_both_domains():
     assert recorded_outcome(_outcome_log(say.outcome(369, 133, 259783, 448026))) == (369, 133)
-    assert recorded_outcome(_outcome_log("Total success: 7, failure: 3, total expansions 5, total generated 9")) \
-        == (7, 3)
+    assert recorded_outcome(_outcome_log(say.sokoban_outcome(7, 3, 5, 9))) == (7, 3)
     assert recorded_outcome(_outcome_log("Maximum iterations reached for completeness test. Process stopped.")) \
         is None
 

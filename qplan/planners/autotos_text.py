@@ -130,6 +130,11 @@ def outcome(success: int, failure: int, expansions: int, generated: int) -> str:
     return f"Success: {success}, failure: {failure}, total expansions {expansions}, total generated {generated}"
 
 
+def sokoban_outcome(success: int, failure: int, expansions: int, generated: int) -> str:
+    """The same line as AutoToS's Sokoban runs write it."""
+    return "Total s" + outcome(success, failure, expansions, generated)[1:]
+
+
 # -- Blocksworld ---------------------------------------------------------------------------
 _BW_RULES = [
     "I can only pick up or unstack one block at a time.",

@@ -165,13 +165,13 @@ class SokobanSuite(Suite):
     goal_prompt = say.SOKOBAN_GOAL
     search_timeout_s = 600.0
     check_name = "sokoban"
+    outcome_line = staticmethod(say.sokoban_outcome)
 
     def __init__(self, tree: Path, worlds: SokobanWorlds, instances: Path | None = None):
         self.tree = tree / "sokoban"
         self.instances = instances or self.tree / "test_instances"
         self.worlds = worlds
         self.disagreements: list[str] = []
-        self.outcome_line = lambda s, f, e, g: "Total " + say.outcome(s, f, e, g)[0].lower() + say.outcome(s, f, e, g)[1:]
 
     def _lines(self, name: str) -> list[dict]:
         return [json.loads(line) for line in (self.tree / name).read_text().splitlines() if line.strip()]
