@@ -9,8 +9,17 @@ from pathlib import Path
 
 import pytest
 
-from qplan.bench.replay.autotos import Log, Replayed, compare, read_log, recorded_outcome, replay_log
+from qplan.bench.replay.autotos import (
+    Log,
+    Replayed,
+    compare,
+    read_log,
+    recorded_outcome,
+    render,
+    replay_log,
+)
 from qplan.planners import autotos_text as say
+from qplan.sandbox.jail import Sandbox
 
 LOGS = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "clean_logs" / "blocks"
 STOPPED = "gpt4-noval_logs/script_log_20240802_134546.txt"  # ten replies, then the iteration limit
@@ -36,6 +45,44 @@ def test_a_run_stopped_by_the_iteration_limit_is_reproduced_message_for_message(
     assert replayed.reproduced, replayed.differences
     assert replayed.stop == "Maximum iterations reached for completeness test. Process stopped."
     assert replayed.llm_calls == 11 and replayed.wmq > 0  # the true successors the completeness test asked
+
+
+class Recording(Sandbox):
+    """The real jail, noting the time limits each request carries."""
+
+    def __init__(self):
+        super().__init__()
+        self.limits_seen: set[tuple] = set()
+
+    def request(self, request, timeout_s):
+        if request["op"] != "load":
+            self.limits_seen.add((request["op"], request.get("timeout"), request.get("call_timeout")))
+        return super().request(request, timeout_s)
+
+
+@pytest.mark.parametrize("scale", [1.0, 3.0])
+def test_the_time_scale_multiplies_every_limit_autotos_sets(scale):
+    with Recording() as box:
+        replayed = replay_log(log(STOPPED), sandbox=box, time_scale=scale)
+    assert replayed.reproduced, replayed.differences  # longer limits change nothing a fast call does
+    # The goal and completeness tests call the functions; the soundness test is a checked search.
+    assert box.limits_seen == {("call", 1.0 * scale, None), ("checked", 600.0 * scale, 1.0 * scale)}
+    assert replayed.summary()["time_scale"] == scale
+    assert render(replayed)[0].endswith("x 3") == (scale == 3.0)
+
+
+def test_a_time_scale_that_is_no_positive_number_is_a_usage_error(tmp_path):
+    for value in ("0", "-2", "nan"):
+        done = subprocess.run([sys.executable, "-m", "qplan", "replay", str(log(STOPPED)), "--time-scale", value],
+                              capture_output=True, text=True, timeout=120)
+        assert done.returncode == 2 and done.stderr.startswith("qplan: the time scale must be a positive number"), \
+            done.stderr
+        assert "Traceback" not in done.stderr
+    trace = tmp_path / "notes.txt"
+    trace.write_text("not a log\n")
+    done = subprocess.run([sys.executable, "-m", "qplan", "replay", str(trace), "--time-scale", "2"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "--time-scale applies to AutoToS logs only" in done.stderr, done.stderr
 
 
 def test_a_changed_reply_is_a_difference(tmp_path):

@@ -59,6 +59,23 @@ def test_a_reply_does_not_depend_on_the_call_before_it():
     assert after == alone
 
 
+@pytest.mark.parametrize("policy", [None, "ACTIVE"])
+def test_llama_threads_sleep_while_they_wait_unless_the_user_says_otherwise(policy, tmp_path):
+    pytest.importorskip("llama_cpp", reason="llama-cpp-python is not installed (the 'local' extra)")
+    # libgomp prints the settings it read when it loads; GOMP_SPINCOUNT 0 is a wait without spinning.
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMP_", "GOMP_"))}
+    env["OMP_DISPLAY_ENV"] = "VERBOSE"
+    if policy:
+        env["OMP_WAIT_POLICY"] = policy
+    script = ("import sys; from pathlib import Path; from qplan.llm.local import LocalModel\n"
+              "try:\n    LocalModel(Path(sys.argv[1]), threads=1)\nexcept Exception:\n    pass\n")
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path / "absent.gguf")], capture_output=True,
+                          text=True, env=env, timeout=120)
+    spin = [line.strip() for line in done.stderr.splitlines() if "GOMP_SPINCOUNT" in line]
+    assert spin, done.stderr[-2000:]
+    assert (spin[0] == "GOMP_SPINCOUNT = '0'") == (policy is None), spin
+
+
 def test_missing_extra_says_how_to_install(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "llama_cpp", None)
     fake_weights = tmp_path / "x.gguf"

@@ -39,6 +39,9 @@ def replay(
                                                "answer from (default: the one the run recorded).")] = None,
     home: Annotated[Path | None, typer.Option("--home", help="With --rerun: a QPLAN_HOME folder whose cache to use "
                                               "(e.g. demo-out/home).")] = None,
+    time_scale: Annotated[float | None, typer.Option(
+        "--time-scale", help="AutoToS logs: multiply AutoToS's wall-clock limits by this factor, for a machine "
+        "that many times slower than the one the log was recorded on (default 1).")] = None,
 ) -> None:
     """Re-render a run: queries, answers, LLM prompts and replies, feedback.
 
@@ -59,8 +62,10 @@ def replay(
         if looks_like_autotos_log(trace_file):
             from qplan.cli.replay_autotos import replay_autotos
 
-            replay_autotos(trace_file, problems, json_out)
+            replay_autotos(trace_file, problems, json_out, 1.0 if time_scale is None else time_scale)
             return
+    if time_scale is not None:
+        raise fail(f"--time-scale applies to AutoToS logs only, and {trace_file} is not one", 2)
     if trace_file.suffix == ".jsonl" and _is_transcripts(trace_file):
         from qplan.cli.replay_runs import replay_recorded
 

@@ -10,10 +10,10 @@ import typer
 from qplan.cli.errors import fail
 
 
-def replay_autotos(log: Path, problems: Path | None, json_out: bool) -> None:
+def replay_autotos(log: Path, problems: Path | None, json_out: bool, time_scale: float = 1.0) -> None:
     from qplan.bench.replay.autotos import render, replay_log
 
-    replayed = replay_log(log, problems)
+    replayed = replay_log(log, problems, time_scale=time_scale)
     for line in render(replayed):
         typer.echo(line, err=json_out)
     if json_out:

@@ -90,8 +90,22 @@ def default_threads() -> int:
 DEFAULT_N_CTX = 2048
 
 
+def _threads_sleep_when_waiting() -> None:
+    """llama.cpp's threads meet after every step of the network. The wheel is built with GNU
+    OpenMP, whose waiting threads spin before they sleep; when another process holds one of
+    the cores, the spinning thread keeps its partner off it. Measured on 2 cores, four short
+    replies: with one core busy elsewhere, 288 s with two spinning threads, 8.1 s with two
+    sleeping ones, 7.4 s with one; on an idle machine 4.6-5.4 s with two threads either way.
+    libgomp reads the setting when it loads, so it is set before llama_cpp is imported; a value
+    the user set is kept."""
+    import os
+
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+
 class LocalModel:
     def __init__(self, path: Path, n_ctx: int = DEFAULT_N_CTX, threads: int | None = None):
+        _threads_sleep_when_waiting()
         try:
             import llama_cpp
             from llama_cpp import Llama

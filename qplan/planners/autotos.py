@@ -163,6 +163,7 @@ class AutoToSPlanner(LLMPlanner):
     def search(self, task: PlanningTask) -> Outcome:
         self.start(task)
         suite = _TaskSuite(task, self.opts)
+        suite.search_timeout_s = self.opts.search_timeout_s
         messages = [{"role": "system", "content": say.SYSTEM}]
 
         def ask(prompt: str) -> str:
@@ -176,7 +177,6 @@ class AutoToSPlanner(LLMPlanner):
             loop = AutoToS(suite, ask, box, complex_validation=self.opts.complex_validation,
                            feedback=self.feedback, max_goal_tries=self.opts.tries,
                            max_successor_tries=self.opts.tries)
-            loop.suite.search_timeout_s = self.opts.search_timeout_s
             result = loop.run()
         for kind, text in loop.events:
             if kind == "system":

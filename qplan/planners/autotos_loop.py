@@ -161,7 +161,10 @@ class AutoToS:
 
     def __init__(self, suite: Suite, ask: Callable[[str], str], sandbox: Sandbox, complex_validation: bool = False,
                  feedback: bool = True, max_goal_tries: int = MAX_GOAL_TRIES,
-                 max_successor_tries: int = MAX_SUCCESSOR_TRIES, clock: Callable[[], float] = time.monotonic):
+                 max_successor_tries: int = MAX_SUCCESSOR_TRIES, clock: Callable[[], float] = time.monotonic,
+                 time_scale: float = 1.0):
+        if not time_scale > 0:
+            raise ValueError(f"time_scale must be positive, not {time_scale}")
         self.suite = suite
         self._ask = ask
         self.sandbox = sandbox
@@ -170,6 +173,11 @@ class AutoToS:
         self.max_goal = max_goal_tries
         self.max_successor = max_successor_tries
         self.clock = clock
+        # AutoToS's wall-clock limits, times time_scale: a machine this many times slower than
+        # the one a run was recorded on gets as far before each limit as that one did.
+        self.call_limit_s = CALL_LIMIT_S * time_scale
+        self.test_search_limit_s = TEST_SEARCH_LIMIT_S * time_scale
+        self.time_scale = time_scale
         self.events: list[tuple[str, str]] = []
         self.goal_tries = 0
         self.successor_tries = 0
@@ -308,7 +316,7 @@ class AutoToS:
         return self._printed + escaped + feedback
 
     def call(self, role: str, args: list, want: str) -> Reply:
-        reply = self.sandbox.call(role, args, CALL_LIMIT_S, want)
+        reply = self.sandbox.call(role, args, self.call_limit_s, want)
         self._printed += str(reply.data.get("printed", ""))
         return reply
 
@@ -349,7 +357,7 @@ class AutoToS:
         """AutoToS's breadth-first search with checks, run in the sandbox next to the code."""
         check = self.suite.check_name if self.complex_validation else None
         reply = self.sandbox.checked_search(case.start, case.successor_args, case.goal_args, check,
-                                            TEST_SEARCH_LIMIT_S, CALL_LIMIT_S, self.suite.identity)
+                                            self.test_search_limit_s, self.call_limit_s, self.suite.identity)
         self._printed += str(reply.data.get("printed", ""))
         if reply.status == "jail" and reply.data.get("timed_out"):
             return False, say.SEARCH_TIMEOUT
@@ -404,10 +412,12 @@ class AutoToS:
     # -- the final evaluation ----------------------------------------------------
     def evaluate(self) -> Result:
         result = Result(stop=None, calls=self.calls)
+        limit = self.suite.search_timeout_s
+        limit = limit * self.time_scale if limit else limit
         for case in self.suite.eval_cases():
             reply = self.sandbox.search(case.start, case.successor_args, case.goal_args,
-                                        depth_first=self.suite.depth_first, timeout_s=self.suite.search_timeout_s,
-                                        call_timeout_s=CALL_LIMIT_S, identity=self.suite.identity)
+                                        depth_first=self.suite.depth_first, timeout_s=limit,
+                                        call_timeout_s=self.call_limit_s, identity=self.suite.identity)
             data = reply.data if reply.ok else {}
             result.expansions += int(data.get("expansions", 0))
             result.generated += int(data.get("generated", 0))

@@ -16,9 +16,10 @@ from __future__ import annotations
 import csv
 import difflib
 import json
+import math
 import re
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from qplan.core.errors import InputFileError, QplanError, UsageError
@@ -32,6 +33,7 @@ from qplan.planners.autotos_domains import (
     fix_blocks,
 )
 from qplan.planners.autotos_loop import (
+    CALL_LIMIT_S,
     AutoToS,
     CompletenessCase,
     EvalCase,
@@ -41,7 +43,7 @@ from qplan.planners.autotos_loop import (
     Suite,
     checked_list,
 )
-from qplan.sandbox.jail import Sandbox
+from qplan.sandbox.jail import Limits, Sandbox
 
 MARKERS = ("AutoToS prompt:", "Model response:", "System message:")
 _SYSTEM_LINE = re.compile(
@@ -310,6 +312,8 @@ class Replayed:
     instances: int = 0
     identity: str = "sorted"
     timed_out: int = 0
+    time_scale: float = 1.0
+    instance_limit_s: float | None = None  # the evaluation's limit per instance, time scale applied
 
     @property
     def reproduced(self) -> bool:
@@ -321,6 +325,7 @@ class Replayed:
                 "expansions": self.expansions, "generated": self.generated, "wmq": self.wmq,
                 "llm_calls": self.llm_calls, "instances": self.instances, "prompt_words": self.prompt_words,
                 "reply_words": self.reply_words, "state_identity": self.identity, "timed_out": self.timed_out,
+                "time_scale": self.time_scale,
                 "differences": len(self.differences)}
 
 
@@ -332,36 +337,44 @@ def _words(text: str) -> int:
     return len(text.split())
 
 
-def tos_from_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None) -> Replayed:
+def tos_from_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None,
+                 time_scale: float = 1.0) -> Replayed:
     """Thought of Search on a recorded run: its first successor and goal replies, no tests,
     then the search on every instance (nothing recorded to compare with: figures only)."""
     log = read_log(Path(path))
     own = sandbox is None
-    box = sandbox or Sandbox()
+    box = sandbox or _sandbox(time_scale)
     try:
-        return _replay_once(log, Path(problems) if problems else None, box, "sorted", feedback=False)
+        return _replay_once(log, Path(problems) if problems else None, box, "sorted", feedback=False,
+                            time_scale=time_scale)
     finally:
         if own:
             box.close()
 
 
-def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None) -> Replayed:
+def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sandbox | None = None,
+               time_scale: float = 1.0) -> Replayed:
     """Replay one AutoToS log and compare it with what qplan does.
 
     AutoToS's code has compared states in two ways: its first recorded runs by their text,
     later ones with list values sorted. The replay uses the later rule and, when the recorded
     outcome differs, the earlier one; it says which one reproduced the log.
+
+    ``time_scale`` multiplies AutoToS's wall-clock limits (1 s per call, 600 s per test search,
+    the per-instance limit of the evaluation): a log recorded on a machine F times faster than
+    this one is replayed as far as it ran there with ``time_scale=F``.
     """
+    check_time_scale(time_scale)
     log = read_log(Path(path))
     instances = Path(problems) if problems else None
     if instances is not None and not instances.is_dir():
         raise InputFileError(f"--problems {instances} is not a folder")
     own = sandbox is None
-    box = sandbox or Sandbox()
+    box = sandbox or _sandbox(time_scale)
     try:
-        replayed = _replay_once(log, instances, box, "sorted")
+        replayed = _replay_once(log, instances, box, "sorted", time_scale=time_scale)
         if not replayed.reproduced and replayed.stop is None:
-            earlier = _replay_once(log, instances, box, "plain")
+            earlier = _replay_once(log, instances, box, "plain", time_scale=time_scale)
             if earlier.reproduced:
                 earlier.notes.append("reproduced with AutoToS's earlier state identity (a state's text, lists "
                                      "unsorted); the later one (lists sorted) gives "
@@ -373,7 +386,19 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
             box.close()
 
 
-def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, feedback: bool = True) -> Replayed:
+def check_time_scale(time_scale: float) -> None:
+    if not (isinstance(time_scale, (int, float)) and 0 < time_scale < float("inf")):
+        raise UsageError(f"the time scale must be a positive number, not {time_scale}")
+
+
+def _sandbox(time_scale: float) -> Sandbox:
+    """A jail whose CPU allowance grows with the limits it must let a search run to."""
+    base = Limits()
+    return Sandbox(replace(base, cpu_s=math.ceil(base.cpu_s * max(1.0, time_scale))))
+
+
+def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, feedback: bool = True,
+                 time_scale: float = 1.0) -> Replayed:
     tree = reference_tree(log.path)
     replies = list(log.replies) if feedback else _first_replies(log)
     conversation: list[str] = [say.SYSTEM]
@@ -399,7 +424,8 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
             suite = BlocksSuite(tree, worlds, instances)
         suite.identity = identity
-        loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation, feedback=feedback)
+        loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation, feedback=feedback,
+                       time_scale=time_scale)
         try:
             result = loop.run()
             stop = result.stop
@@ -412,7 +438,8 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             wmq=worlds.wmq, llm_calls=loop.calls, replies_left=len(replies), notes=list(suite.disagreements),
             prompt_words=counts["prompt"], reply_words=counts["reply"],
             instances=len(result.judged) if result else 0, identity=identity,
-            timed_out=result.timed_out if result else 0)
+            timed_out=result.timed_out if result else 0, time_scale=time_scale,
+            instance_limit_s=suite.search_timeout_s * time_scale if suite.search_timeout_s else None)
     replayed.differences = compare(log, replayed) if feedback else []
     return replayed
 
@@ -458,8 +485,9 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
     if replayed.replies_left:
         out.append(f"{replayed.replies_left} recorded replies were never asked for")
     if ours != recorded and replayed.timed_out:
-        out.append(f"{replayed.timed_out} instances hit AutoToS's time limits here (2 s per instance, 1 s per "
-                   "call): their counts and verdicts depend on the machine's speed")
+        out.append(f"{replayed.timed_out} instances hit AutoToS's time limits here ({_limits(replayed)}): their "
+                   "counts and verdicts depend on the machine's speed (--time-scale gives a slower machine "
+                   "longer limits)")
     outcome = recorded_outcome(log)
     most = replayed.success + replayed.timed_out
     if outcome and replayed.stop is None and replayed.instances and outcome[0] > most:
@@ -472,6 +500,17 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
         diff = list(difflib.unified_diff(a, b, "recorded", "qplan", n=1, lineterm=""))
         out.append("the prompts and status lines differ:\n" + "\n".join(diff[:60]))
     return out
+
+
+def _limits(replayed: Replayed) -> str:
+    call = f"{_seconds(CALL_LIMIT_S * replayed.time_scale)} per call"
+    if replayed.instance_limit_s is None:
+        return call
+    return f"{_seconds(replayed.instance_limit_s)} per instance, {call}"
+
+
+def _seconds(value: float) -> str:
+    return f"{value:g} s"
 
 
 def _instances_sorted(events: list[tuple[str, str]]) -> list[tuple[str, str]]:
@@ -492,7 +531,8 @@ def _instances_sorted(events: list[tuple[str, str]]) -> list[tuple[str, str]]:
 def render(replayed: Replayed) -> list[str]:
     s = replayed
     lines = [f"{s.log.path}: AutoToS on {s.log.domain}, "
-             f"{'complex validation' if s.log.complex_validation else 'no complex validation'}",
+             f"{'complex validation' if s.log.complex_validation else 'no complex validation'}"
+             + (f"; AutoToS's time limits x {s.time_scale:g}" if s.time_scale != 1 else ""),
              f"  {s.llm_calls} model calls replayed; "
              + (f"stopped: {s.stop}" if s.stop else
                 f"{s.instances} instances: success {s.success}, failure {s.failure}, expansions {s.expansions}, "
