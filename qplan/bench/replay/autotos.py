@@ -341,6 +341,7 @@ def tos_from_log(path: str | Path, problems: str | Path | None = None, sandbox: 
                  time_scale: float = 1.0) -> Replayed:
     """Thought of Search on a recorded run: its first successor and goal replies, no tests,
     then the search on every instance (nothing recorded to compare with: figures only)."""
+    _check_time_scale(time_scale)
     log = read_log(Path(path))
     own = sandbox is None
     box = sandbox or _sandbox(time_scale)
@@ -364,7 +365,7 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
     the per-instance limit of the evaluation): a log recorded on a machine F times faster than
     this one is replayed as far as it ran there with ``time_scale=F``.
     """
-    check_time_scale(time_scale)
+    _check_time_scale(time_scale)
     log = read_log(Path(path))
     instances = Path(problems) if problems else None
     if instances is not None and not instances.is_dir():
@@ -386,7 +387,7 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
             box.close()
 
 
-def check_time_scale(time_scale: float) -> None:
+def _check_time_scale(time_scale: float) -> None:
     if not (isinstance(time_scale, (int, float)) and 0 < time_scale < float("inf")):
         raise UsageError(f"the time scale must be a positive number, not {time_scale}")
 
