@@ -19,6 +19,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
+from qplan.core.errors import UsageError
 from qplan.planners import autotos_text as say
 from qplan.planners.autotos_code import prepared
 from qplan.sandbox.codec import NotData, decode
@@ -143,6 +144,13 @@ def timed_out(reply: Reply) -> bool:
     return reply.status == "timeout" or (reply.status == "jail" and bool(reply.data.get("timed_out")))
 
 
+def checked_time_scale(time_scale: float) -> float:
+    """The factor on AutoToS's wall-clock limits: a positive, finite number."""
+    if not (isinstance(time_scale, (int, float)) and 0 < time_scale < float("inf")):
+        raise UsageError(f"the time scale must be a positive number, not {time_scale}")
+    return time_scale
+
+
 @dataclass
 class Result:
     stop: str | None  # None when the evaluation ran; else the status line AutoToS stopped with
@@ -163,8 +171,7 @@ class AutoToS:
                  feedback: bool = True, max_goal_tries: int = MAX_GOAL_TRIES,
                  max_successor_tries: int = MAX_SUCCESSOR_TRIES, clock: Callable[[], float] = time.monotonic,
                  time_scale: float = 1.0):
-        if not time_scale > 0:
-            raise ValueError(f"time_scale must be positive, not {time_scale}")
+        checked_time_scale(time_scale)
         self.suite = suite
         self._ask = ask
         self.sandbox = sandbox

@@ -42,6 +42,7 @@ from qplan.planners.autotos_loop import (
     SearchCase,
     Suite,
     checked_list,
+    checked_time_scale,
 )
 from qplan.sandbox.jail import Limits, Sandbox
 
@@ -341,7 +342,7 @@ def tos_from_log(path: str | Path, problems: str | Path | None = None, sandbox: 
                  time_scale: float = 1.0) -> Replayed:
     """Thought of Search on a recorded run: its first successor and goal replies, no tests,
     then the search on every instance (nothing recorded to compare with: figures only)."""
-    _check_time_scale(time_scale)
+    checked_time_scale(time_scale)
     log = read_log(Path(path))
     own = sandbox is None
     box = sandbox or _sandbox(time_scale)
@@ -365,7 +366,7 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
     the per-instance limit of the evaluation): a log recorded on a machine F times faster than
     this one is replayed as far as it ran there with ``time_scale=F``.
     """
-    _check_time_scale(time_scale)
+    checked_time_scale(time_scale)
     log = read_log(Path(path))
     instances = Path(problems) if problems else None
     if instances is not None and not instances.is_dir():
@@ -385,11 +386,6 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
     finally:
         if own:
             box.close()
-
-
-def _check_time_scale(time_scale: float) -> None:
-    if not (isinstance(time_scale, (int, float)) and 0 < time_scale < float("inf")):
-        raise UsageError(f"the time scale must be a positive number, not {time_scale}")
 
 
 def _sandbox(time_scale: float) -> Sandbox:
