@@ -17,7 +17,6 @@ import os
 import secrets
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -26,6 +25,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+from tests.ports import free_ports
 
 RAY = Path(sys.executable).parent / "ray"
 # Workers start one at a time: by default a lease Ray cannot fill at once starts as many workers
@@ -48,9 +49,21 @@ class Head:
         text = ""
         while "Ray runtime started" not in text:
             if self.proc.poll() is not None or time.time() > deadline:
-                raise HeadFailed(f"ray start did not come up: {text[-2000:]}")
+                raise HeadFailed(f"ray start did not come up: {text[-2000:]}{self.node_logs()}")
             time.sleep(0.1)
             text = (self.temp / "ray-start.log").read_text()
+
+    def node_logs(self) -> str:
+        """The end of the raylet's and GCS's error logs: ``ray start`` only says it timed out."""
+        logs = self.temp / "r" / "session_latest" / "logs"
+        tails = []
+        for name in ("raylet.err", "raylet.out", "gcs_server.err"):
+            try:
+                lines = (logs / name).read_text(errors="replace").splitlines()[-15:]
+            except OSError:
+                continue
+            tails.append(f"\n--- {name} ---\n" + "\n".join(lines))
+        return "".join(tails)
 
     def stop(self, wait: bool = True) -> None:
         """Stop this node (and only it), as ``ray stop`` on its machine would. ``wait=False``
@@ -75,16 +88,6 @@ class Head:
 
 class HeadFailed(RuntimeError):
     """``ray start`` did not come up; the message holds the end of its log."""
-
-
-def free_ports(count: int) -> list[int]:
-    sockets = [socket.socket() for _ in range(count)]
-    for s in sockets:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in sockets]
-    for s in sockets:
-        s.close()
-    return ports
 
 
 @contextmanager

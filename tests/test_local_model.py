@@ -2,7 +2,6 @@
 
 import json
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -14,6 +13,7 @@ import pytest
 from qplan.core.errors import MissingDependencyError, UsageError
 from qplan.llm.client import LLMClient, LLMSettings
 from qplan.llm.local import bundled_path, few_shot_prompt
+from tests.ports import free_ports
 
 MSG = [{"role": "system", "content": "You move blocks."},
        {"role": "user", "content": "Block a is on the table. Which action picks it up? End with 'Action: <action>'."}]
@@ -89,15 +89,9 @@ def test_local_model_name_must_be_bundled_or_a_gguf_file(tmp_path):
         LLMClient(LLMSettings(cache="off")).complete(MSG, f"local/{tmp_path}/nothing.bin")
 
 
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 @pytest.mark.slow
 def test_llama_cpp_server_through_litellm_records_usage(monkeypatch):
-    port = free_port()
+    port, = free_ports(1)
     server = subprocess.Popen(
         [sys.executable, "-m", "llama_cpp.server", "--host", "127.0.0.1", "--port", str(port),
          "--model", str(bundled_path()), "--n_ctx", "2048", "--n_threads", "1",
