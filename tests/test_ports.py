@@ -16,15 +16,21 @@ def test_ports_are_free_distinct_and_not_ephemeral():
             sock.bind(("127.0.0.1", port))  # raises if the helper gave a port in use
 
 
-def test_a_port_in_use_is_skipped():
+def test_a_port_in_use_is_skipped(monkeypatch):
+    monkeypatch.setattr(ports, "_given", set())  # as if this process had handed out none yet
     window = ports._slice(ports._window())
-    first = window[os.getpid() % len(window)]  # where this process's search starts
-    ports._given.discard(first)
+    start = os.getpid() % len(window)  # where this process's search starts
     with socket.socket() as held:
-        held.bind(("127.0.0.1", first))
+        for step in range(len(window)):  # the first port of the search that nobody holds: hold it
+            port = window[(start + step) % len(window)]
+            try:
+                held.bind(("127.0.0.1", port))
+                break
+            except OSError:
+                continue
         held.listen()
         chosen = ports.free_ports(3)
-    assert first not in chosen and len(set(chosen)) == 3
+    assert port not in chosen and len(set(chosen)) == 3
 
 
 def test_each_xdist_worker_has_its_own_slice(monkeypatch):
