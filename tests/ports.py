@@ -5,7 +5,7 @@ every outgoing connection takes its local port from. Closed and passed to a serv
 can be taken in the seconds before that server binds it by any connection of another process
 (Ray alone opens many): the server then fails to start. Measured: a Ray head whose
 node-manager port is taken fails after Ray's fixed 30 s wait with "The current node timed out
-during startup", the flaky failure seen beside a second cluster. So the ports come from below the
+during startup", as one run of the whole suite failed. So the ports come from below the
 ephemeral range, where only an explicit bind can take one; each xdist worker has its own slice,
 offset by the process id so that two suites run at once rarely meet, and each port is checked
 free and never given twice by one process.
@@ -17,7 +17,7 @@ import os
 import socket
 from pathlib import Path
 
-LOWEST = 20_000
+LOWEST = 20_000  # above the ports Ray gives its workers (10002-19999 unless told otherwise)
 SLICE = 1_000
 _given: set[int] = set()
 
