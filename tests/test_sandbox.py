@@ -109,3 +109,38 @@ def test_a_jail_killed_for_overrunning_comes_back_with_its_functions():
         assert reply.status == "jail" and reply.data["timed_out"]
         box.load("successor", "def successor(s):\n    return [s]\n", "successor")
         assert box.call("successor", [{"a": 1}], 1.0, "list").ok
+
+
+def test_a_successor_that_returns_nothing_fails_where_autotos_iterates_it(box):
+    """Not in qplan's worker: AutoToS's feedback names its own line (search.py:76 in its
+    soundness test's bfs, unit_tests.py:17 in its completeness test) as "<string>"."""
+    code = "def successor_states(state):\n    successors = [dict(state)]\n"  # forgot to return them
+    goal = "def is_goal(state):\n    return False\n"
+    assert box.load("successor", code, "successor").ok and box.load("goal", goal, "goal").ok
+    searched = box.checked_search({"clear": ["a"]}, [], [], None, timeout_s=10)
+    assert searched.data["kind"] == "exception" and searched.data["message"] == "'NoneType' object is not iterable"
+    assert searched.data["formatted"] == ['  File "<string>", line 76, in bfs\n    for t in successors:\n']
+    called = box.call("successor", [{"clear": ["a"]}], 1.0, "list")
+    assert called.data["formatted"][0].startswith('  File "<string>", line 17, in completeness_check\n'
+                                                  "    set_of_llm = set(map(state_representation, llm_successors))")
+    assert "worker" not in "".join(searched.data["formatted"] + called.data["formatted"])
+    made = run(box, "yield {'clear': []}\nyield {'clear': ['b']}")  # a generator is still a list of states
+    from qplan.sandbox.codec import decode
+
+    assert made.ok and decode(made.data["value"]) == [{"clear": []}, {"clear": ["b"]}]
+
+
+@pytest.mark.parametrize("check, child, frame", [
+    ("blocksworld", {"arm-empty": True, "clear": []}, ("line 132", "holding_block = state['holding']")),
+    ("blocksworld", "not a state", ("line 131", "arm_empty = state['arm-empty']")),
+    ("sokoban", {"at-player": [1, 1], "at-stone": [[2, 2]]}, ("line 44", "locations = set(t['at-stone'])")),
+])
+def test_a_malformed_successor_fails_in_the_complex_validation_at_autotos_line(box, check, child, frame):
+    code = f"def successor_states(state, *grid):\n    return [{child!r}]\n"
+    goal = "def is_goal(state, *grid):\n    return False\n"
+    assert box.load("successor", code, "successor").ok and box.load("goal", goal, "goal").ok
+    searched = box.checked_search({"at-player": [0, 0]}, [], [], check, timeout_s=10)
+    assert searched.data["kind"] == "exception"
+    where, line = frame
+    assert searched.data["formatted"][0].startswith(f'  File "<string>", {where}, in validate_transition_complex\n'
+                                                    f"    {line}\n")

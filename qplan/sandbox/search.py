@@ -10,6 +10,7 @@ Stdlib only: the sandbox worker runs this next to the model's code.
 from __future__ import annotations
 
 import linecache
+import re
 import time
 import traceback
 from collections import deque
@@ -45,10 +46,37 @@ linecache.cache[_IDENTITY_FILE] = (len(_IDENTITY_SOURCE), None, _IDENTITY_SOURCE
 state_key: Callable[[object], str] = _namespace["_str"]
 
 
+# AutoToS iterates what a successor function returned in its own code: the soundness test's
+# search at utils/search.py:76 (in bfs), the completeness test at utils/unit_tests.py:17 (in
+# completeness_check). A value that cannot be iterated (a function that forgot to return: None)
+# fails there, and the feedback names that line, not the model's. Compiled at the same lines
+# and reported as "<string>", as the recorded runs report AutoToS's own frames.
+_BFS_FILE, _COMPLETENESS_FILE = "<autotos-search>", "<autotos-unit-tests>"
+_BFS_SOURCE = "\n" * 20 + "def bfs(successors):\n" + "\n" * 54 + "        for t in successors:\n            return\n"
+_COMPLETENESS_SOURCE = ("\n" * 5 + "def completeness_check(llm_successors, state_representation):\n" + "\n" * 10
+                        + "    set_of_llm = set(map(state_representation, llm_successors))\n")
+for _file, _source in ((_BFS_FILE, _BFS_SOURCE), (_COMPLETENESS_FILE, _COMPLETENESS_SOURCE)):
+    exec(compile(_source, _file, "exec"), _namespace)
+    linecache.cache[_file] = (len(_source), None, _source.splitlines(True), _file)
+_AUTOTOS_FILE = re.compile(r'File "<autotos-[a-z-]+>"')  # these and the checks' (qplan.sandbox.checks)
+
+
+def iterable_as_in_bfs(successors: object) -> None:
+    """Raise, from AutoToS's line in its search, what iterating ``successors`` raises there."""
+    _namespace["bfs"](successors)
+
+
+def listed_as_in_completeness(successors: object) -> list:
+    """The successors as a list, iterated as AutoToS's completeness test iterates them."""
+    listed: list = []
+    _namespace["completeness_check"](successors, listed.append)
+    return listed
+
+
 def frame_text(exc: BaseException) -> list[str]:
     """AutoToS's text for the last frame of an exception's traceback."""
     frames = traceback.extract_tb(exc.__traceback__)[-1:]
-    return [line.replace(f'File "{_IDENTITY_FILE}"', 'File "<string>"') for line in traceback.format_list(frames)]
+    return [_AUTOTOS_FILE.sub('File "<string>"', line) for line in traceback.format_list(frames)]
 
 
 class TimedOut(BaseException):
@@ -144,6 +172,7 @@ def checked_search(start: object, successors: Callable[[object], object], is_goa
             return {"found": False, "kind": "successor_timeout"}
         if key(state) != key(before):
             return {"found": False, "kind": "changed", "before": before, "after": state}
+        iterable_as_in_bfs(children)
         for child in children:
             if check is not None:
                 broken = check(state, child)

@@ -177,7 +177,7 @@ class Worker:
         value = function(*args)
         # AutoToS iterates over successors and tests a goal's truth: both inside the time limit.
         if want == "list" and not isinstance(value, list) and not isinstance(value, dict):
-            value = list(value)
+            value = model_search.listed_as_in_completeness(value)
         elif want == "truth":
             value = bool(value)
         return value
@@ -252,7 +252,15 @@ def _after(args) -> dict:
 
 
 def list_of(value):
-    return value if isinstance(value, list) or isinstance(value, dict) else list(value)
+    """A generator's successors as a list (inside the call's time limit); a value that is no
+    iterable at all is left to fail where AutoToS iterates it (model_search.iterable_as_in_bfs)."""
+    if isinstance(value, list) or isinstance(value, dict):
+        return value
+    try:
+        iter(value)
+    except TypeError:
+        return value
+    return list(value)
 
 
 def main() -> None:
