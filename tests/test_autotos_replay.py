@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -133,3 +134,25 @@ def test_a_recorded_outcome_no_time_limit_can_give_is_called_so():
     # Had the timed-out searches been solved, the record would be reachable: only the speed is blamed.
     within = compare(recorded, _replayed(recorded, success=350, timed_out=27))
     assert within and not any("at most" in d for d in within)
+
+
+@pytest.mark.parametrize("heading", [True, False])
+def test_a_sokoban_outcome_in_either_published_spelling_is_the_same_line(heading):
+    """AutoToS's Sokoban code writes 'Total success: ...'; the code of the recorded Blocksworld
+    runs writes 'Success: ...' after an 'Evaluating the final outcome' line."""
+    def events(*lines):
+        return [("system", "Successor Completeness Test Passed"), *(("system", line) for line in lines)]
+
+    def sokoban_log(logged):
+        return Log(path=Path("x-noval_logs/run.txt"), domain="sokoban", complex_validation=False, replies=[],
+                   prompts=[], system=[t for _, t in logged], events=logged)
+
+    recorded = sokoban_log(events(*([say.EVALUATING] if heading else []), say.outcome(11, 0, 1516710, 3975936)))
+    ours = events(say.EVALUATING, say.sokoban_outcome(11, 0, 1516710, 3975936))
+    same = Replayed(log=recorded, events=ours, stop=None, success=11, failure=0, expansions=1516710,
+                    generated=3975936, wmq=0, llm_calls=4, replies_left=0, instances=11)
+    assert compare(recorded, same) == []
+    other = events(say.EVALUATING, say.sokoban_outcome(11, 0, 1516710, 3975937))
+    assert compare(recorded, replace(same, events=other)) != []
+    blocks = replace(recorded, domain="blocks")  # Blocksworld's recorded spelling is known: kept strict
+    assert compare(blocks, replace(same, log=blocks)) != []

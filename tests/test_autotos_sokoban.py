@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from qplan.bench.replay.autotos import Log, _replay_once, read_log, replay_log
 from qplan.bench.replay.autotos_sokoban import (
     SokobanWorlds,
     file_positions,
@@ -15,7 +16,9 @@ from qplan.bench.replay.autotos_sokoban import (
 )
 from qplan.core.oracle import BudgetedOracle
 from qplan.domains.load import load_problem
+from qplan.planners import autotos_text as say
 from qplan.planners.autotos_domains import sokoban_plan
+from qplan.sandbox.jail import Sandbox
 from qplan.sandbox.search import state_key
 
 SOKOBAN = Path(__file__).resolve().parents[1].parent / "shared" / "autotos" / "src" / "sokoban"
@@ -58,3 +61,54 @@ def test_a_path_of_states_reads_as_a_plan_the_world_accepts(worlds):
     wall = file_positions(problem, ["(move player-01 pos-05-05 pos-04-05 dir-left)"])  # a wall
     assert BudgetedOracle(world, budget=None).rollout(wall).failed_index == 0
     assert not worlds.plan_reaches_goal(problem, plan)  # one step is not the goal
+
+
+MUTATES = """```python
+def get_successor_states(state, grid):
+    r, c = state['at-player']
+    state['at-player'] = (r, c)
+    state['at-stone'].append((r, c))
+    return []
+```"""
+GOAL = """```python
+def is_goal(state, grid):
+    return all(grid[r][c] == 2 for r, c in state['at-stone'])
+```"""
+
+
+def _clean_log(events, replies) -> str:
+    """qplan's events, each prompt followed by its reply, in the layout of AutoToS's recorded logs."""
+    out, replies, system = [], list(replies), False
+    for kind, text in events:
+        if kind == "prompt":
+            out += ["AutoToS prompt:", text, "Model response:", replies.pop(0), ""]
+            system = False
+        else:
+            out += [] if system else ["System message:"]
+            out.append(text)
+            system = True
+    return "\n".join(out) + "\n"
+
+
+def test_the_replay_finds_the_unit_test_order_the_log_shows(tmp_path, worlds):
+    """AutoToS lists Sokoban's unit-test folder with os.listdir: on another file system the
+    soundness messages name another instance's grid first; the replay finds that order."""
+    replies = [MUTATES, GOAL] + [MUTATES] * 9
+    folder = tmp_path / "scripted-noval_logs"
+    folder.mkdir()
+    unordered = ["p03.pddl", "p01.pddl", "p02.pddl"]
+    assert unordered != sorted(p.name for p in (SOKOBAN / "unittests_instances").glob("*.pddl"))
+    seed = Log(path=folder / "x.txt", domain="sokoban", complex_validation=False, replies=replies,
+               prompts=[], system=[], events=[])
+    with Sandbox() as box:
+        recorded = _replay_once(seed, None, box, "sorted", unit_order=unordered)
+        assert recorded.stop == say.SUCCESSOR_LIMIT and recorded.replies_left == 0
+        first_grid = str(sokoban_problem(SOKOBAN / "unittests_instances" / "p03.pddl")[1])
+        soundness = [t for k, t in recorded.events if k == "prompt" and "should not change" in t]
+        assert len(soundness) == 9 and all(t.startswith(say.sokoban_grid(first_grid)) for t in soundness)
+        path = folder / "script_log_scripted.txt"
+        path.write_text(_clean_log(recorded.events, replies))
+        assert read_log(path).events == recorded.events
+        again = replay_log(path, sandbox=box)
+    assert again.reproduced, again.differences
+    assert any("taken in the order p03.pddl" in note for note in again.notes)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import difflib
+import itertools
 import json
 import math
 import re
@@ -374,7 +375,12 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
     own = sandbox is None
     box = sandbox or _sandbox(time_scale)
     try:
-        replayed = _replay_once(log, instances, box, "sorted", time_scale=time_scale)
+        order = _unit_order(log, instances, box, time_scale) if log.domain == "sokoban" else None
+        replayed = _replay_once(log, instances, box, "sorted", time_scale=time_scale, unit_order=order)
+        if order:
+            replayed.notes.append("Sokoban's unit-test instances taken in the order " + ", ".join(order)
+                                  + ": AutoToS lists their folder in the file system's order, and in sorted "
+                                  "order the soundness messages would name other grids than the log does")
         if not replayed.reproduced and replayed.stop is None:
             earlier = _replay_once(log, instances, box, "plain", time_scale=time_scale)
             if earlier.reproduced:
@@ -388,6 +394,60 @@ def replay_log(path: str | Path, problems: str | Path | None = None, sandbox: Sa
             box.close()
 
 
+def _unit_order(log: Log, instances: Path | None, box: Sandbox, time_scale: float) -> list[str] | None:
+    """The order of Sokoban's unit-test instances that the log's soundness messages show, or
+    None for qplan's sorted order.
+
+    AutoToS lists that folder with ``os.listdir``: the order is the recording file system's,
+    and a soundness failure names the grid of the first instance that fails. When the tests
+    replayed in sorted order differ from the log, every other order is tried on the tests
+    alone (no evaluation), and the first one under which they agree with the log is used."""
+    grid_named = say.sokoban_grid("").rstrip("\n")
+    if not any(text.startswith(grid_named) for kind, text in log.events if kind == "prompt"):
+        return None
+    folder = reference_tree(log.path) / "sokoban" / "unittests_instances"
+    names = sorted(p.name for p in folder.glob("*.pddl"))
+    if len(names) > 4:  # 120 orders and more: not tried (AutoToS ships three files)
+        return None
+    recorded = _tests_part(log.events)
+    for order in map(list, itertools.permutations(names)):  # sorted first
+        run = _replay_once(log, instances, box, "sorted", time_scale=time_scale, unit_order=order, probe=True)
+        ours = _tests_part(run.events)
+        if len(ours) == len(recorded) and _agrees(recorded, ours):
+            return None if order == names else order
+        if order == names:
+            # Only a message naming a grid can change with the order: any other difference
+            # would stay in every order (and each try may run the test searches to their limit).
+            split = _first_difference(recorded, ours)
+            if split is None or not any(kind == "prompt" and text.startswith(grid_named)
+                                        for kind, text in (ours[split], recorded[split])):
+                return None
+    return None
+
+
+def _tests_part(events: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The events before the final evaluation."""
+    ends = [i for i, (_, text) in enumerate(events) if text == say.EVALUATING or _OUTCOME.match(text)]
+    return events[:ends[0]] if ends else events
+
+
+def _agrees(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]) -> bool:
+    """Whether qplan's events so far are the log's first events."""
+    return len(ours) <= len(recorded) and _first_difference(recorded, ours) is None
+
+
+def _first_difference(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]) -> int | None:
+    """The first position where the events differ (the two first prompts, AutoToS's fixed
+    texts, word by word; see compare), or None where the shorter list ends."""
+    for index, (mine, theirs) in enumerate(zip(ours, recorded, strict=False)):
+        if mine == theirs:
+            continue
+        if index < 2 and mine[0] == theirs[0] == "prompt" and _same_initial(theirs[1], mine[1]):
+            continue
+        return index
+    return None
+
+
 def _sandbox(time_scale: float) -> Sandbox:
     """A jail whose CPU allowance grows with the limits it must let a search run to."""
     base = Limits()
@@ -395,13 +455,17 @@ def _sandbox(time_scale: float) -> Sandbox:
 
 
 def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, feedback: bool = True,
-                 time_scale: float = 1.0) -> Replayed:
+                 time_scale: float = 1.0, unit_order: list[str] | None = None, probe: bool = False) -> Replayed:
+    """One replay. ``probe``: the unit tests only, stopped at the first model call after a
+    prompt or status line that differs from the log (``Replayed.events`` then ends there)."""
     tree = reference_tree(log.path)
     replies = list(log.replies) if feedback else _first_replies(log)
     conversation: list[str] = [say.SYSTEM]
     counts = {"prompt": 0, "reply": 0}
 
     def ask(prompt: str) -> str:
+        if probe and not _agrees(log.events, [e for e in loop.events if e[0] != "response"]):
+            raise OutOfReplies("(probe) differs from the log")
         if not replies:
             raise OutOfReplies("the log has no more model replies")
         conversation.append(prompt)
@@ -416,7 +480,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             from qplan.bench.replay.autotos_sokoban import SokobanSuite, SokobanWorlds
 
             worlds = SokobanWorlds(tree / "sokoban" / "domain.pddl", Path(scratch))
-            suite = SokobanSuite(tree, worlds, instances)
+            suite = SokobanSuite(tree, worlds, instances, unit_order=unit_order, evaluate=not probe)
         else:
             worlds = BlocksWorlds(tree / "blocksworld" / "domain.pddl", Path(scratch))
             suite = BlocksSuite(tree, worlds, instances)
@@ -479,6 +543,7 @@ def compare(log: Log, replayed: Replayed) -> list[str]:
             ours[index] = recorded[index]
     if log.domain == "sokoban":  # AutoToS lists Sokoban's instances in the folder's own order
         recorded, ours = _instances_sorted(recorded), _instances_sorted(ours)
+        recorded, ours = _outcome_spelled_alike(recorded, ours)
     if replayed.replies_left:
         out.append(f"{replayed.replies_left} recorded replies were never asked for")
     if ours != recorded and replayed.timed_out:
@@ -508,6 +573,18 @@ def _limits(replayed: Replayed) -> str:
 
 def _seconds(value: float) -> str:
     return f"{value:g} s"
+
+
+def _outcome_spelled_alike(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]):
+    """No Sokoban run is recorded with the code that wrote the Blocksworld logs: its published
+    evaluation writes 'Total success: ...' and no 'Evaluating the final outcome' line, the
+    Blocksworld logs 'Success: ...' after that line. Either spelling of the outcome is taken as
+    the same line (the numbers are still compared), and the heading only where the log has it."""
+    def spelled(events, heading):
+        return [(kind, "Success" + text[len("Total success"):] if text.startswith("Total success: ") else text)
+                for kind, text in events if heading or text != say.EVALUATING]
+    heading = any(text == say.EVALUATING for _, text in recorded)
+    return spelled(recorded, heading), spelled(ours, heading)
 
 
 def _instances_sorted(events: list[tuple[str, str]]) -> list[tuple[str, str]]:

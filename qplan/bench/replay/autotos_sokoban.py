@@ -167,11 +167,23 @@ class SokobanSuite(Suite):
     check_name = "sokoban"
     outcome_line = staticmethod(say.sokoban_outcome)
 
-    def __init__(self, tree: Path, worlds: SokobanWorlds, instances: Path | None = None):
+    def __init__(self, tree: Path, worlds: SokobanWorlds, instances: Path | None = None,
+                 unit_order: list[str] | None = None, evaluate: bool = True):
         self.tree = tree / "sokoban"
         self.instances = instances or self.tree / "test_instances"
         self.worlds = worlds
         self.disagreements: list[str] = []
+        self.unit_order = unit_order  # the soundness test's instance files by name (default: sorted)
+        self.evaluate = evaluate  # False: the tests only (the replay's probes of an order)
+
+    def unit_files(self) -> list[Path]:
+        """The soundness test's instances. AutoToS takes them in its directory's listing order,
+        which depends on the file system; the log only shows which one failed first."""
+        files = sorted((self.tree / "unittests_instances").glob("*.pddl"))
+        if self.unit_order:
+            rank = {name: i for i, name in enumerate(self.unit_order)}
+            files.sort(key=lambda p: rank.get(p.name, len(rank)))
+        return files
 
     def _lines(self, name: str) -> list[dict]:
         return [json.loads(line) for line in (self.tree / name).read_text().splitlines() if line.strip()]
@@ -192,7 +204,7 @@ class SokobanSuite(Suite):
         return ask
 
     def soundness_cases(self):
-        for path in sorted((self.tree / "unittests_instances").glob("*.pddl")):
+        for path in self.unit_files():
             start, grid = sokoban_problem(path)
             yield SearchCase(start=start, successor_args=[grid], goal_args=[grid],
                              wrap=lambda feedback, g=grid: say.sokoban_grid(str(g)) + feedback)
@@ -211,6 +223,8 @@ class SokobanSuite(Suite):
         return ask
 
     def eval_cases(self):
+        if not self.evaluate:
+            return
         costs = json.loads((self.tree / "sokoban_optimal_costs.json").read_text())
         for path in sorted(self.instances.glob("*.pddl")):
             start, grid = sokoban_problem(path)
