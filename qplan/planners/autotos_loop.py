@@ -170,7 +170,7 @@ class AutoToS:
     def __init__(self, suite: Suite, ask: Callable[[str], str], sandbox: Sandbox, complex_validation: bool = False,
                  feedback: bool = True, max_goal_tries: int = MAX_GOAL_TRIES,
                  max_successor_tries: int = MAX_SUCCESSOR_TRIES, clock: Callable[[], float] = time.monotonic,
-                 time_scale: float = 1.0):
+                 time_scale: float = 1.0, end_on_exception: bool = False):
         checked_time_scale(time_scale)
         self.suite = suite
         self._ask = ask
@@ -185,6 +185,10 @@ class AutoToS:
         self.call_limit_s = CALL_LIMIT_S * time_scale
         self.test_search_limit_s = TEST_SEARCH_LIMIT_S * time_scale
         self.time_scale = time_scale
+        # AutoToS's evaluation has no handler for an exception the model's code raises there:
+        # its run ends on it, with no outcome line. A replay of its logs does the same; qplan's
+        # own runs count the instance as failed and go on.
+        self.end_on_exception = end_on_exception
         self.events: list[tuple[str, str]] = []
         self.goal_tries = 0
         self.successor_tries = 0
@@ -425,6 +429,11 @@ class AutoToS:
             reply = self.sandbox.search(case.start, case.successor_args, case.goal_args,
                                         depth_first=self.suite.depth_first, timeout_s=limit,
                                         call_timeout_s=self.call_limit_s, identity=self.suite.identity)
+            if self.end_on_exception and reply.status == "error" and reply.data.get("kind") == "exception":
+                result.stop = (f"(AutoToS) the model's code raised during the evaluation, on {case.name}: "
+                               f"{reply.data.get('type', 'Exception')}: {reply.data.get('message', '')}")
+                result.calls = self.calls
+                return result
             data = reply.data if reply.ok else {}
             result.expansions += int(data.get("expansions", 0))
             result.generated += int(data.get("generated", 0))

@@ -486,7 +486,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             suite = BlocksSuite(tree, worlds, instances)
         suite.identity = identity
         loop = AutoToS(suite, ask, box, complex_validation=log.complex_validation, feedback=feedback,
-                       time_scale=time_scale)
+                       time_scale=time_scale, end_on_exception=feedback)
         try:
             result = loop.run()
             stop = result.stop
