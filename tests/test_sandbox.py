@@ -144,3 +144,15 @@ def test_a_malformed_successor_fails_in_the_complex_validation_at_autotos_line(b
     where, line = frame
     assert searched.data["formatted"][0].startswith(f'  File "<string>", {where}, in validate_transition_complex\n'
                                                     f"    {line}\n")
+
+
+def test_the_garbage_collector_waits_until_a_timed_call_returns(box):
+    """A full collection over a long search's lists was seen to take 1.01 s here: inside a call
+    it would count against AutoToS's 1 s limit, which is the model's function's alone."""
+    reply = run(box, "import gc\nreturn [gc.isenabled()]")
+    assert reply.ok and reply.data["value"] == [False]
+    code = "def successor_states(state):\n    return [[1]]\n"
+    goal = "def is_goal(state):\n    import gc\n    return state == [1] and gc.isenabled()\n"
+    assert box.load("successor", code, "successor").ok and box.load("goal", goal, "goal").ok
+    searched = box.search([0], [], [], timeout_s=10, call_timeout_s=1.0)
+    assert searched.ok and searched.data["path"] is None  # the goal test never saw the collector on

@@ -12,6 +12,7 @@ connection gets an error from the kernel and nothing else happens.
 
 from __future__ import annotations
 
+import gc
 import io
 import os
 import re
@@ -61,7 +62,13 @@ def _deny_processes_and_sockets() -> str:
 
 
 class _Timer:
-    """A per-call wall-clock limit: SIGALRM raises TimedOut in the model's code."""
+    """A per-call wall-clock limit: SIGALRM raises TimedOut in the model's code.
+
+    The cyclic garbage collector is off during a timed call. A search's open and closed lists
+    hold millions of objects, and a full collection over them can take more than a second: had
+    it run inside a call (where an allocation triggers it), the call would be charged with it
+    and cut at AutoToS's 1 s limit, at random. The collection runs at the next allocation after
+    the call instead. (AutoToS's own timer, a thread, rarely fires before such a call returns.)"""
 
     def __init__(self) -> None:
         signal.signal(signal.SIGALRM, self._fire)
@@ -73,11 +80,15 @@ class _Timer:
     def __call__(self, seconds: float | None, fn, *args):
         if seconds:
             signal.setitimer(signal.ITIMER_REAL, seconds)
+        collecting = gc.isenabled()
+        gc.disable()
         try:
             return fn(*args)
         finally:
             if seconds:
                 signal.setitimer(signal.ITIMER_REAL, 0)
+            if collecting:
+                gc.enable()
 
 
 def _last_frame(exc: BaseException) -> dict:
