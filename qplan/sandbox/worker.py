@@ -68,7 +68,7 @@ class _Timer:
     hold millions of objects, and a full collection over them can take more than a second: had
     it run inside a call (where an allocation triggers it), the call would be charged with it
     and cut at AutoToS's 1 s limit, at random. The collection runs at the next allocation after
-    the call instead. (AutoToS's own timer, a thread, rarely fires before such a call returns.)"""
+    the call instead (the recorded AutoToS run 005653 reproduces only so: docs/autotos.md)."""
 
     def __init__(self) -> None:
         signal.signal(signal.SIGALRM, self._fire)
