@@ -78,16 +78,18 @@ class _Timer:
         raise model_search.TimedOut()
 
     def __call__(self, seconds: float | None, fn, *args):
-        if seconds:
-            signal.setitimer(signal.ITIMER_REAL, seconds)
         collecting = gc.isenabled()
         gc.disable()
         try:
-            return fn(*args)
-        finally:
             if seconds:
-                signal.setitimer(signal.ITIMER_REAL, 0)
-            if collecting:
+                signal.setitimer(signal.ITIMER_REAL, seconds)
+            try:
+                return fn(*args)
+            finally:
+                if seconds:
+                    signal.setitimer(signal.ITIMER_REAL, 0)
+        finally:
+            if collecting:  # after the timer is off: a late alarm cannot leave the collector off
                 gc.enable()
 
 
