@@ -437,15 +437,20 @@ def _agrees(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]) -> boo
 
 
 def _first_difference(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]) -> int | None:
-    """The first position where the events differ (the two first prompts, AutoToS's fixed
-    texts, word by word; see compare), or None where the shorter list ends."""
-    for index, (mine, theirs) in enumerate(zip(ours, recorded, strict=False)):
-        if mine == theirs:
-            continue
-        if index < 2 and mine[0] == theirs[0] == "prompt" and _same_initial(theirs[1], mine[1]):
-            continue
-        return index
-    return None
+    """The first position where the events differ, or None where the shorter list ends."""
+    ours = _fixed_prompts_alike(recorded, ours)
+    return next((i for i, pair in enumerate(zip(ours, recorded, strict=False)) if pair[0] != pair[1]), None)
+
+
+def _fixed_prompts_alike(recorded: list[tuple[str, str]], ours: list[tuple[str, str]]) -> list[tuple[str, str]]:
+    """``ours`` with its two first prompts, AutoToS's fixed texts, read as the log's when they
+    agree word by word: the recorded runs indent one of them differently."""
+    ours = list(ours)
+    for index in range(min(2, len(ours), len(recorded))):
+        (kind_a, a), (kind_b, b) = recorded[index], ours[index]
+        if kind_a == kind_b == "prompt" and _same_initial(a, b):
+            ours[index] = recorded[index]
+    return ours
 
 
 def _sandbox(time_scale: float) -> Sandbox:
@@ -533,14 +538,8 @@ def recorded_outcome(log: Log) -> tuple[int, int] | None:
 def compare(log: Log, replayed: Replayed) -> list[str]:
     """Every way qplan's run differs from the recorded one (empty when it is reproduced)."""
     out = []
-    ours = replayed.events
     recorded = list(log.events)
-    # The two first prompts are AutoToS's fixed texts; the recorded runs indent one of them
-    # differently, so they are compared word by word.
-    for index in range(min(2, len(ours), len(recorded))):
-        (kind_a, a), (kind_b, b) = recorded[index], ours[index]
-        if kind_a == kind_b == "prompt" and _same_initial(a, b):
-            ours[index] = recorded[index]
+    ours = _fixed_prompts_alike(recorded, replayed.events)
     if log.domain == "sokoban":  # AutoToS lists Sokoban's instances in the folder's own order
         recorded, ours = _instances_sorted(recorded), _instances_sorted(ours)
         recorded, ours = _outcome_spelled_alike(recorded, ours)
