@@ -9,7 +9,15 @@ its results tables (``../shared/paper_runs/*__results.csv``: reached_goal, edges
 and, for LLM calls and prompt tokens, from its transcripts (a sample of problems). Prompt tokens
 are counted with GPT-4's tokenizer (litellm's bundled cl100k) over every message of every call.
 
-    python benchmarks/planbench_compare.py          # both tables (about 2 minutes)
+AutoToS's recorded runs (``../shared/autotos/src/clean_logs/blocks``, GPT-4 and Llama-3.1-70B,
+with and without complex validation) are replayed through qplan's AutoToS loop, and ToS from
+the same runs' first two replies; their rows sit in both tables, on the same problems (AutoToS's
+instances are PlanBench's generated_basic files by the same names). A run's LLM calls, prompt
+tokens and unit tests' WMQ are spread over the 502 problems it solves at once; each problem adds
+its plan check's WMQ (``qplan.bench.replay.autotos.comparison_row``).
+
+    python benchmarks/planbench_compare.py               # both tables (about 40 minutes: AutoToS's 20 logs)
+    python benchmarks/planbench_compare.py --no-autotos  # PlanBench and the paper only (about 2 minutes)
 """
 
 from __future__ import annotations
@@ -18,10 +26,14 @@ import csv
 import json
 import os
 import time
+from pathlib import Path
 
 from common import SHARED, options, record, size, skip
 
 from qplan.bench.replay.planbench import replay_results
+
+AUTOTOS_LOGS = SHARED / "autotos" / "src" / "clean_logs" / "blocks"
+MODELS = {"gpt4": "GPT-4", "llama3.1-70b": "Llama-3.1-70B"}  # AutoToS's folder names; others shown as named
 
 BUDGET = 20
 RUNS = SHARED / "planbench_runs" / "blocksworld" / "gpt-4_chat"
@@ -86,7 +98,69 @@ def replay_line(label: str, rows, count, keep) -> str:
     wmq = sum(r.wmq for r in rows) / n
     calls = sum(r.llm_calls for r in rows) / n
     tokens = sum(count(m) for r in rows for m in r.requests) / n
-    return f"| {label} | {n} | {ok / n:.3f} | {within / n:.3f} | {wmq:.2f} | {calls:.2f} | {tokens:,.0f} | |"
+    return f"| {label} | {n} | {ok / n:.3f} | {within / n:.3f} | {wmq:.2f} | {calls:.2f} | {tokens:,.0f} | — | |"
+
+
+def autotos_replays(root, smoke: bool) -> dict[str, dict]:
+    """Setting (``gpt4-val``, ...) -> its model, whether it validates, and its AutoToS and ToS replays."""
+    from qplan.bench.replay.autotos import read_log, replay_log, tos_from_log
+    from qplan.sandbox.jail import Sandbox
+
+    def searched(log) -> bool:  # the recorded run got to its search (its outcome line)
+        return any(line.startswith("Success: ") for line in read_log(log).system)
+
+    settings = {}
+    folders = sorted(p for p in root.iterdir() if p.is_dir() and p.name.endswith("_logs"))
+    with Sandbox() as box:
+        for folder in folders[:1] if smoke else folders:
+            logs = sorted(folder.glob("*.txt"))
+            if smoke:  # one run that stopped before its search: its replay searches nothing (ToS's does)
+                logs = sorted(logs, key=searched)[:1]
+            if not logs:
+                continue
+            model, _, validation = folder.name.removesuffix("_logs").rpartition("-")
+            started = time.perf_counter()
+            settings[folder.name.removesuffix("_logs")] = {
+                "model": MODELS.get(model, model), "complex_validation": validation == "val",
+                "autotos": [replay_log(log, sandbox=box) for log in logs],
+                "tos": [tos_from_log(log, sandbox=box) for log in logs]}
+            print(f"{folder.name}: {len(logs)} logs replayed in {time.perf_counter() - started:.0f} s", flush=True)
+    return settings
+
+
+def autotos_lines(settings: dict[str, dict], keys: set[str], count) -> list[str]:
+    """AutoToS's rows per setting, then ToS's per model (its runs do not depend on the validation)."""
+    from qplan.bench.replay.autotos import comparison_row
+
+    def line(label: str, replays) -> str:
+        row = comparison_row(replays, keep=keys, count=count, budget=BUDGET)
+        return (f"| {label} | {row['runs']} × {len(keys)} | {row['success']:.3f} | {row['success_within']:.3f} | "
+                f"{row['wmq_per_problem']:.2f} | {row['llm_calls_per_problem']:.4f} | "
+                f"{row['tokens_per_problem']:,.1f} | {row['expansions_per_problem']:,.1f} | |")
+
+    lines = []
+    for setting in settings.values():
+        check = "complex validation" if setting["complex_validation"] else "no complex validation"
+        lines.append(line(f"AutoToS ({setting['model']}, {check})", setting["autotos"]))
+    for model in sorted({s["model"] for s in settings.values()}):
+        runs = [r for s in settings.values() if s["model"] == model for r in s["tos"]]
+        lines.append(line(f"ToS ({model}, the same runs' first replies, no tests)", runs))
+    return lines
+
+
+def autotos_json(settings: dict[str, dict], keys: set[str], count) -> dict:
+    from qplan.bench.replay.autotos import comparison_row
+
+    out = {}
+    for name, setting in settings.items():
+        for planner in ("autotos", "tos"):
+            replays = setting[planner]
+            out[f"{planner}:{name}"] = {
+                "planner": planner, "model": setting["model"], "complex_validation": setting["complex_validation"],
+                "all_502": comparison_row(replays, count=count, budget=BUDGET),
+                "common_problems": comparison_row(replays, keep=keys, count=count, budget=BUDGET),
+                "per_log": [r.summary() for r in replays]}
+    return out
 
 
 def paper_lines(paper, keys: set[str], count) -> list[str]:
@@ -100,16 +174,23 @@ def paper_lines(paper, keys: set[str], count) -> list[str]:
         note = f" (calls, tokens: {sample} transcripts)" if sample else ""
         lines.append(f"| {label}{note} | {n} | {sum(g for g, _ in rows) / n:.3f} | "
                      f"{sum(g and w <= BUDGET for g, w in rows) / n:.3f} | {sum(w for _, w in rows) / n:.2f} | "
-                     f"{fmt(calls)} | {fmt(tokens, 0)} | {PUBLISHED.get(label, '')} |")
+                     f"{fmt(calls)} | {fmt(tokens, 0)} | — | {PUBLISHED.get(label, '')} |")
     return lines
 
 
-HEAD = ("| method | problems | success | success within 20 WMQ | mean WMQ | LLM calls | prompt tokens | "
-        "published (success@20, WMQ, calls, tokens) |\n|---|---|---|---|---|---|---|---|")
+HEAD = ("| method | problems | success | success within 20 WMQ | mean WMQ | LLM calls | prompt tokens | expansions | "
+        "published (success@20, WMQ, calls, tokens) |\n|---|---|---|---|---|---|---|---|---|")
 
 
 def main() -> None:
-    options(__doc__)
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--no-autotos", action="store_true", help="leave out AutoToS's and ToS's rows")
+    parser.add_argument("--autotos-logs", type=Path, default=AUTOTOS_LOGS,
+                        help="AutoToS's recorded Blocksworld runs, in <model>-<val|noval>_logs folders")
+    parser.add_argument("--autotos-json", type=Path, help="also write AutoToS's and ToS's rows, per log, as JSON")
+    args = options(__doc__, parser)
     if not RUNS.is_dir() or not PAPER.is_dir():
         skip(f"{RUNS} or {PAPER} is absent (they live in ../shared beside the checkout)")
         return
@@ -129,6 +210,12 @@ def main() -> None:
     record("back-prompting mean WMQ, unique accounting", sum(r.wmq for r in loop) / len(loop), "WMQ",
            "strict accounting (VAL per round)", baseline=sum(r.wmq for r in loop_strict) / len(loop_strict))
 
+    settings = {}
+    if not args.no_autotos and args.autotos_logs.is_dir():
+        settings = autotos_replays(args.autotos_logs, smoke=size(False, True))
+    elif not args.no_autotos:
+        print(f"no AutoToS logs at {args.autotos_logs}: their rows are left out")
+
     common = set(range(2, 501))  # in every PlanBench I/O file and in the paper's 600
     keys = {f"instance-{i}" for i in common}
     print(f"\n## PlanBench's I/O runs and the paper's methods on {len(common)} Blocksworld problems "
@@ -140,6 +227,15 @@ def main() -> None:
                         ("PlanBench I/O zero-shot, PDDL (GPT-4)", zero_pddl)):
         print(replay_line(label, rows, count, lambda i: i in common))
     print("\n".join(paper_lines(paper, keys, count)))
+    print("\n".join(autotos_lines(settings, keys, count)))
+    if settings:
+        rows = autotos_json(settings, keys, count)
+        for name, row in rows.items():
+            record(f"{name} success on the common problems", row["common_problems"]["success"], "share",
+                   note=f"{row['common_problems']['runs']} runs")
+            record(f"{name} WMQ per problem", row["common_problems"]["wmq_per_problem"], "WMQ")
+        if args.autotos_json:
+            args.autotos_json.write_text(json.dumps(rows, indent=1) + "\n")
 
     ids = {r.instance for r in loop}
     loop_keys = {f"instance-{i}" for i in ids}
@@ -151,6 +247,7 @@ def main() -> None:
     print(replay_line("PlanBench I/O one-shot, English (GPT-4)", one, count, lambda i: i in ids))
     print(replay_line("PlanBench I/O zero-shot, English (GPT-4)", zero, count, lambda i: i in ids))
     print("\n".join(paper_lines(paper, loop_keys, count)))
+    print("\n".join(autotos_lines(settings, loop_keys, count)))
     rounds = [r.rounds for r in loop]
     print(f"\nback-prompting rounds: mean {sum(rounds) / len(rounds):.2f}, solved within the first round "
           f"{sum(r.correct and r.rounds == 1 for r in loop)}, unsolved after 15 "

@@ -50,9 +50,8 @@ SCRIPTS: list[tuple[str, list[str] | None, list[str] | None, list[str] | None]] 
     ("served_world.py", [], [], []),
     ("fault_injection.py", [], [], []),
     ("ray_faults.py", [], None, []),
-    ("planbench_compare.py", [], [], []),
+    ("planbench_compare.py", [], ["--no-autotos"], []),
     ("autotos_sandbox.py", [], [], []),
-    ("autotos_comparison.py", [], None, []),
 ]
 PACKAGES = ["pddlgym", "up-fast-downward", "fast-downward.translate", "pyperplan", "pymimir", "ray", "litellm",
             "pydantic", "llama-cpp-python"]

@@ -14,6 +14,7 @@ from qplan.bench.replay.autotos import (
     Log,
     Replayed,
     compare,
+    comparison_row,
     read_log,
     recorded_outcome,
     render,
@@ -46,6 +47,17 @@ def test_a_run_stopped_by_the_iteration_limit_is_reproduced_message_for_message(
     assert replayed.reproduced, replayed.differences
     assert replayed.stop == "Maximum iterations reached for completeness test. Process stopped."
     assert replayed.llm_calls == 11 and replayed.wmq > 0  # the true successors the completeness test asked
+    # What the comparison table reads: nothing searched, so every WMQ is the tests'; each call
+    # sends the whole conversation so far.
+    assert replayed.per_instance == [] and replayed.tests_wmq == replayed.wmq
+    assert len(replayed.requests) == 11
+    for before, after in zip(replayed.requests, replayed.requests[1:], strict=False):
+        assert after[:len(before)] == before and len(after) == len(before) + 2
+    assert [m["role"] for m in replayed.requests[1]] == ["system", "user", "assistant", "user"]
+    row = comparison_row([replayed], keep={"instance-2", "instance-3"})
+    assert (row["problems"], row["success"], row["expansions_per_problem"]) == (2, 0.0, 0.0)
+    assert row["wmq_per_problem"] == round(replayed.wmq / 502, 3)
+    assert row["llm_calls_per_problem"] == round(11 / 502, 5)
 
 
 class Recording(Sandbox):
@@ -156,3 +168,34 @@ def test_a_sokoban_outcome_in_either_published_spelling_is_the_same_line(heading
     assert compare(recorded, replace(same, events=other)) != []
     blocks = replace(recorded, domain="blocks")  # Blocksworld's recorded spelling is known: kept strict
     assert compare(blocks, replace(same, log=blocks)) != []
+
+
+def _searched(success: dict[str, bool], tests_wmq: int, calls: int, requests: list[list[dict]]) -> Replayed:
+    outcomes = [{"instance": name, "success": ok, "wmq": 5 if ok else 0, "expansions": 10, "generated": 30}
+                for name, ok in success.items()]
+    return Replayed(log=_outcome_log("Success: 1, failure: 1"), events=[], stop=None, success=sum(success.values()),
+                    failure=len(success) - sum(success.values()), expansions=10 * len(success),
+                    generated=30 * len(success), wmq=tests_wmq + 5 * sum(success.values()), llm_calls=calls,
+                    replies_left=0, instances=len(success), per_instance=outcomes, tests_wmq=tests_wmq,
+                    requests=requests)
+
+
+def test_a_comparison_row_spreads_a_runs_calls_tokens_and_tests_over_its_problems():
+    ask = [[{"role": "system", "content": "s"}, {"role": "user", "content": "one two three"}]]
+    run = _searched({"instance-1": True, "instance-2": False, "instance-3": True}, tests_wmq=40, calls=2,
+                    requests=ask * 2)
+    row = comparison_row([run], keep={"instance-1", "instance-2"}, problems_per_run=4, budget=15)
+    assert row["problems"] == 2 and row["success"] == 0.5
+    assert row["wmq_per_problem"] == round((5 + 10 + 0 + 10) / 2, 3)  # own plan check + 40/4 of the tests
+    assert row["success_within"] == 0.5  # instance-1 costs 15
+    assert comparison_row([run], keep={"instance-1"}, problems_per_run=4, budget=14)["success_within"] == 0.0
+    assert row["llm_calls_per_problem"] == 0.5 and row["expansions_per_problem"] == 10
+    assert row["tokens_per_problem"] == 2 * 4 / 4  # words: "s" and three, per call
+    assert comparison_row([run], count=lambda messages: 100, problems_per_run=4)["tokens_per_problem"] == 50
+    # A problem the run never got to is a failure; without keep, a finished run's own problems.
+    assert comparison_row([run], keep={"instance-9"}, problems_per_run=4)["success"] == 0.0
+    assert comparison_row([run, run], problems_per_run=4)["problems"] == 6
+    stopped = replace(run, stop="Maximum iterations reached", per_instance=[], success=0)
+    assert comparison_row([stopped], problems_per_run=4)["problems"] == 4
+    with pytest.raises(Exception, match="plan checks"):
+        comparison_row([replace(run, tests_wmq=None)])

@@ -32,7 +32,7 @@ RAY = {"ray_executor.py": [], "bench_overhead.py": ["--executor", "ray"], "ray_f
 LOCAL_ARGS = {"bench_overhead.py": ["--executor", "local"]}
 # Scripts whose input is the paper's data in ../shared (absent from a bare clone).
 NEEDS_SHARED = {"classical_planbench.py", "paper_boomerang_replay.py", "paper_replay.py", "ray_executor.py",
-                "planbench_compare.py", "autotos_comparison.py"}
+                "planbench_compare.py"}
 
 
 @pytest.fixture(scope="module")
@@ -88,6 +88,8 @@ REQUIRED = {
                           "bench_throughput.jobs4"],
     "classical_overhead.py": ["classical.qplan_solve.wall"],
     "paper_boomerang_replay.py": ["paper_boomerang.paper.replays_per_s"],
+    # AutoToS's and ToS's rows of the comparison table, from the first setting's logs.
+    "planbench_compare.py": ["autotos:gpt4-noval success on the common problems", "tos:gpt4-noval WMQ per problem"],
 }
 
 

@@ -74,6 +74,8 @@ def test_corrupt_trace_is_one_line(tmp_path):
     assert out.exit_code == 2 and out.stderr.startswith("qplan: cannot read trace") and out.stderr.count("\n") == 1
     out = runner.invoke(app, ["replay", str(tmp_path / "none.json")])
     assert out.exit_code == 2 and "trace file not found" in out.stderr
+    out = runner.invoke(app, ["replay", str(tmp_path)])
+    assert out.exit_code == 2 and "is a folder; replay takes one file" in out.stderr and out.stderr.count("\n") == 1
 
 
 def result(planner, problem, success, wmq, *, domain="blocksworld", calls=0, prompt=0, completion=0, cost=None,

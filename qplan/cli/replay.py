@@ -51,6 +51,9 @@ def replay(
     (../shared/planbench_runs/), replay every problem with the recorded replies and compare the
     prompt, extracted plan, verdict and, for back-prompting, every feedback message and the rounds.
     """
+    if trace_file.is_dir():
+        raise fail(f"{trace_file} is a folder; replay takes one file: a trace (.json), a transcripts file (.jsonl), "
+                   "a PlanBench results file (.json) or an AutoToS log (.txt)", 2)
     if trace_file.suffix == ".json" and _is_planbench(trace_file):
         from qplan.cli.replay_planbench import replay_planbench
 

@@ -20,6 +20,7 @@ import json
 import math
 import re
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -175,7 +176,7 @@ class BlocksWorlds:
         self.scratch = scratch
         self.oracles: list[BudgetedOracle] = []
         self._count = 0
-        self._plans: dict[Path, BudgetedOracle] = {}
+        self.plan_wmq: dict[str, int] = {}  # instance file name -> WMQ of its plan's check
 
     @property
     def wmq(self) -> int:
@@ -212,7 +213,9 @@ class BlocksWorlds:
         oracle = BudgetedOracle(load_problem(problem, self.domain).world, budget=None)
         self.oracles.append(oracle)
         rollout = oracle.rollout(actions)
-        return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
+        reached = rollout.failed_index is None and oracle.check_goal(rollout.final_state)
+        self.plan_wmq[problem.name] = self.plan_wmq.get(problem.name, 0) + oracle.wmq
+        return reached
 
 
 class BlocksSuite(Suite):
@@ -316,6 +319,11 @@ class Replayed:
     timed_out: int = 0
     time_scale: float = 1.0
     instance_limit_s: float | None = None  # the evaluation's limit per instance, time scale applied
+    # Per searched instance: name (file stem), success, expansions, generated, and the WMQ of its
+    # plan's check (None where the domain's worlds do not tell it apart).
+    per_instance: list[dict] = field(default_factory=list)
+    tests_wmq: int | None = None  # the unit tests' share of ``wmq``, when the plan checks' is known
+    requests: list[list[dict]] = field(default_factory=list)  # the messages each model call sent
 
     @property
     def reproduced(self) -> bool:
@@ -467,6 +475,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
     replies = list(log.replies) if feedback else _first_replies(log)
     conversation: list[str] = [say.SYSTEM]
     counts = {"prompt": 0, "reply": 0}
+    requests: list[list[dict]] = []
 
     def ask(prompt: str) -> str:
         if probe and not _agrees(log.events, [e for e in loop.events if e[0] != "response"]):
@@ -475,6 +484,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             raise OutOfReplies("the log has no more model replies")
         conversation.append(prompt)
         counts["prompt"] += sum(_words(m) for m in conversation)  # each call sends the whole conversation
+        requests.append(_messages(conversation))
         reply = replies.pop(0)
         conversation.append(reply)
         counts["reply"] += _words(reply)
@@ -505,9 +515,26 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             prompt_words=counts["prompt"], reply_words=counts["reply"],
             instances=len(result.judged) if result else 0, identity=identity,
             timed_out=result.timed_out if result else 0, time_scale=time_scale,
-            instance_limit_s=suite.search_timeout_s * time_scale if suite.search_timeout_s else None)
+            instance_limit_s=suite.search_timeout_s * time_scale if suite.search_timeout_s else None,
+            requests=requests)
+        plan_wmq = getattr(worlds, "plan_wmq", None)
+        for case, judged, data in (result.judged if result else []):
+            name = Path(case.name).name
+            replayed.per_instance.append({
+                "instance": Path(name).stem, "success": judged.success, "expansions": int(data.get("expansions", 0)),
+                "generated": int(data.get("generated", 0)),
+                "wmq": plan_wmq.get(name, 0) if plan_wmq is not None else None})
+        if plan_wmq is not None:
+            replayed.tests_wmq = worlds.wmq - sum(plan_wmq.values())
     replayed.differences = compare(log, replayed) if feedback else []
     return replayed
+
+
+def _messages(conversation: list[str]) -> list[dict]:
+    """The chat messages of a call: AutoToS's system line, then prompts and replies in turn."""
+    return [{"role": "system", "content": conversation[0]},
+            *({"role": "user" if i % 2 == 0 else "assistant", "content": text}
+              for i, text in enumerate(conversation[1:]))]
 
 
 def _first_replies(log: Log) -> list[str]:
@@ -620,28 +647,49 @@ def render(replayed: Replayed) -> list[str]:
     return lines
 
 
-def comparison_row(logs: list[str | Path], sandbox: Sandbox | None = None) -> dict:
-    """AutoToS's row of the recorded-runs comparison: per problem over the replayed logs
-    (success rate, WMQ, LLM calls, conversation words as tokens, expansions), with the
-    per-log figures. A log that stopped before the search counts 502 failed problems."""
-    rows = []
-    own = sandbox is None
-    box = sandbox or Sandbox()
-    try:
-        for path in logs:
-            r = replay_log(path, sandbox=box)
-            problems = r.instances or 502
-            rows.append({**r.summary(), "problems": problems})
-    finally:
-        if own:
-            box.close()
-    problems = sum(row["problems"] for row in rows) or 1
-    return {
-        "planner": "autotos", "runs": len(rows), "problems": problems,
-        "success": round(sum(row["success"] for row in rows) / problems, 4),
-        "wmq_per_problem": round(sum(row["wmq"] for row in rows) / problems, 3),
-        "llm_calls_per_problem": round(sum(row["llm_calls"] for row in rows) / problems, 5),
-        "tokens_per_problem": round(sum(row["prompt_words"] + row["reply_words"] for row in rows) / problems, 2),
-        "expansions_per_problem": round(sum(row["expansions"] for row in rows) / problems, 2),
-        "reproduced": all(row["reproduced"] for row in rows), "per_log": rows,
-    }
+def comparison_row(replays: list[Replayed], keep: set[str] | None = None,
+                   count: Callable[[list[dict]], int] | None = None, budget: int = 20,
+                   problems_per_run: int = 502) -> dict:
+    """A row of the recorded-runs comparison from replayed AutoToS (or ToS) runs, per problem.
+
+    ``keep``: the problems (instance file stems, ``instance-N``) the row is over, so that it sits
+    beside other methods on the same problems; by default every problem of every run. A run
+    writes its code once for all its problems, so its LLM calls, its prompt tokens and its unit
+    tests' WMQ are spread evenly over the ``problems_per_run`` problems it was run on; each
+    problem adds its own plan check's WMQ. A run that stopped before its search fails each of
+    its problems. ``count`` gives the tokens of one
+    call's messages (words when None, as the logs hold no token counts); ``success_within`` is
+    the share solved at a per-problem WMQ of at most ``budget``.
+    """
+    tokens_of = count or (lambda messages: sum(_words(m["content"]) for m in messages))
+    problems = solved = within = 0
+    wmq = calls = tokens = expansions = 0.0
+    for r in replays:
+        if r.tests_wmq is None:
+            raise UsageError(f"{r.log.path}: its replay does not tell the plan checks' WMQ from the tests'")
+        share = 1 / problems_per_run
+        run_tokens = sum(tokens_of(m) for m in r.requests)
+        outcomes = {o["instance"]: o for o in r.per_instance}
+        if keep is not None:
+            names = sorted(keep)
+        elif r.stop is None:
+            names = sorted(outcomes)
+        else:  # stopped before (or during) its search: every problem of the run
+            names = sorted(outcomes) + [f"#{i}" for i in range(problems_per_run - len(outcomes))]
+        for name in names:
+            # A problem the run did not get to (it stopped first) is a failure.
+            outcome = outcomes.get(name, {"success": False, "wmq": 0, "expansions": 0})
+            cost = outcome["wmq"] + r.tests_wmq * share
+            problems += 1
+            solved += outcome["success"]
+            within += outcome["success"] and cost <= budget
+            wmq += cost
+            calls += r.llm_calls * share
+            tokens += run_tokens * share
+            expansions += outcome["expansions"]
+    n = problems or 1
+    return {"runs": len(replays), "problems": problems, "success": round(solved / n, 4),
+            "success_within": round(within / n, 4), "wmq_per_problem": round(wmq / n, 3),
+            "llm_calls_per_problem": round(calls / n, 5), "tokens_per_problem": round(tokens / n, 2),
+            "expansions_per_problem": round(expansions / n, 2),
+            "reproduced": all(r.reproduced for r in replays)}
