@@ -16,7 +16,7 @@ instances are PlanBench's generated_basic files by the same names). A run's LLM 
 tokens and unit tests' WMQ are spread over the 502 problems it solves at once; each problem adds
 its plan check's WMQ (``qplan.bench.replay.autotos.comparison_row``).
 
-    python benchmarks/planbench_compare.py               # both tables (about 40 minutes: AutoToS's 20 logs)
+    python benchmarks/planbench_compare.py               # both tables (about an hour: AutoToS's 20 logs and ToS on each)
     python benchmarks/planbench_compare.py --no-autotos  # PlanBench and the paper only (about 2 minutes)
 """
 
@@ -134,6 +134,8 @@ def autotos_lines(settings: dict[str, dict], keys: set[str], count) -> list[str]
 
     def line(label: str, replays) -> str:
         row = comparison_row(replays, keep=keys, count=count, budget=BUDGET)
+        if row["timed_out"]:  # their counts depend on this machine's speed
+            label += f" ({row['timed_out']} searches stopped at the time limit)"
         return (f"| {label} | {row['runs']} × {len(keys)} | {row['success']:.3f} | {row['success_within']:.3f} | "
                 f"{row['wmq_per_problem']:.2f} | {row['llm_calls_per_problem']:.4f} | "
                 f"{row['tokens_per_problem']:,.1f} | {row['expansions_per_problem']:,.1f} | |")

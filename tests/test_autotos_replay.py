@@ -171,8 +171,8 @@ def test_a_sokoban_outcome_in_either_published_spelling_is_the_same_line(heading
 
 
 def _searched(success: dict[str, bool], tests_wmq: int, calls: int, requests: list[list[dict]]) -> Replayed:
-    outcomes = [{"instance": name, "success": ok, "wmq": 5 if ok else 0, "expansions": 10, "generated": 30}
-                for name, ok in success.items()]
+    outcomes = [{"instance": name, "success": ok, "wmq": 5 if ok else 0, "expansions": 10, "generated": 30,
+                 "timed_out": not ok} for name, ok in success.items()]
     return Replayed(log=_outcome_log("Success: 1, failure: 1"), events=[], stop=None, success=sum(success.values()),
                     failure=len(success) - sum(success.values()), expansions=10 * len(success),
                     generated=30 * len(success), wmq=tests_wmq + 5 * sum(success.values()), llm_calls=calls,
@@ -189,7 +189,7 @@ def test_a_comparison_row_spreads_a_runs_calls_tokens_and_tests_over_its_problem
     assert row["wmq_per_problem"] == round((5 + 10 + 0 + 10) / 2, 3)  # own plan check + 40/4 of the tests
     assert row["success_within"] == 0.5  # instance-1 costs 15
     assert comparison_row([run], keep={"instance-1"}, problems_per_run=4, budget=14)["success_within"] == 0.0
-    assert row["llm_calls_per_problem"] == 0.5 and row["expansions_per_problem"] == 10
+    assert row["llm_calls_per_problem"] == 0.5 and row["expansions_per_problem"] == 10 and row["timed_out"] == 1
     assert row["tokens_per_problem"] == 2 * 4 / 4  # words: "s" and three, per call
     assert comparison_row([run], count=lambda messages: 100, problems_per_run=4)["tokens_per_problem"] == 50
     # A problem the run never got to is a failure; without keep, a finished run's own problems.

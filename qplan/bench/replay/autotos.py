@@ -522,7 +522,7 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             name = Path(case.name).name
             replayed.per_instance.append({
                 "instance": Path(name).stem, "success": judged.success, "expansions": int(data.get("expansions", 0)),
-                "generated": int(data.get("generated", 0)),
+                "generated": int(data.get("generated", 0)), "timed_out": bool(data.get("timed_out")),
                 "wmq": plan_wmq.get(name, 0) if plan_wmq is not None else None})
         if plan_wmq is not None:
             replayed.tests_wmq = worlds.wmq - sum(plan_wmq.values())
@@ -657,12 +657,13 @@ def comparison_row(replays: list[Replayed], keep: set[str] | None = None,
     writes its code once for all its problems, so its LLM calls, its prompt tokens and its unit
     tests' WMQ are spread evenly over the ``problems_per_run`` problems it was run on; each
     problem adds its own plan check's WMQ. A run that stopped before its search fails each of
-    its problems. ``count`` gives the tokens of one
-    call's messages (words when None, as the logs hold no token counts); ``success_within`` is
-    the share solved at a per-problem WMQ of at most ``budget``.
+    its problems. ``count`` gives the tokens of one call's messages (words when None, as the logs
+    hold no token counts); ``success_within`` is the share solved at a per-problem WMQ of at most
+    ``budget``; ``timed_out`` counts the problems whose search hit its time limit (their figures
+    depend on the machine's speed).
     """
     tokens_of = count or (lambda messages: sum(_words(m["content"]) for m in messages))
-    problems = solved = within = 0
+    problems = solved = within = timed_out = 0
     wmq = calls = tokens = expansions = 0.0
     for r in replays:
         if r.tests_wmq is None:
@@ -687,9 +688,10 @@ def comparison_row(replays: list[Replayed], keep: set[str] | None = None,
             calls += r.llm_calls * share
             tokens += run_tokens * share
             expansions += outcome["expansions"]
+            timed_out += bool(outcome.get("timed_out"))
     n = problems or 1
     return {"runs": len(replays), "problems": problems, "success": round(solved / n, 4),
             "success_within": round(within / n, 4), "wmq_per_problem": round(wmq / n, 3),
             "llm_calls_per_problem": round(calls / n, 5), "tokens_per_problem": round(tokens / n, 2),
-            "expansions_per_problem": round(expansions / n, 2),
+            "expansions_per_problem": round(expansions / n, 2), "timed_out": timed_out,
             "reproduced": all(r.reproduced for r in replays)}
