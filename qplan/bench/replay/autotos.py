@@ -319,10 +319,10 @@ class Replayed:
     timed_out: int = 0
     time_scale: float = 1.0
     instance_limit_s: float | None = None  # the evaluation's limit per instance, time scale applied
-    # Per searched instance: name (file stem), success, expansions, generated, and the WMQ of its
-    # plan's check (None where the domain's worlds do not tell it apart).
+    # Per searched instance: name (file stem), success, expansions, generated, timed out, and the
+    # WMQ of its plan's check.
     per_instance: list[dict] = field(default_factory=list)
-    tests_wmq: int | None = None  # the unit tests' share of ``wmq``, when the plan checks' is known
+    tests_wmq: int | None = None  # the unit tests' share of ``wmq`` (None: built by hand, not replayed)
     requests: list[list[dict]] = field(default_factory=list)  # the messages each model call sent
 
     @property
@@ -517,15 +517,13 @@ def _replay_once(log: Log, instances: Path | None, box: Sandbox, identity: str, 
             timed_out=result.timed_out if result else 0, time_scale=time_scale,
             instance_limit_s=suite.search_timeout_s * time_scale if suite.search_timeout_s else None,
             requests=requests)
-        plan_wmq = getattr(worlds, "plan_wmq", None)
         for case, judged, data in (result.judged if result else []):
             name = Path(case.name).name
             replayed.per_instance.append({
                 "instance": Path(name).stem, "success": judged.success, "expansions": int(data.get("expansions", 0)),
                 "generated": int(data.get("generated", 0)), "timed_out": bool(data.get("timed_out")),
-                "wmq": plan_wmq.get(name, 0) if plan_wmq is not None else None})
-        if plan_wmq is not None:
-            replayed.tests_wmq = worlds.wmq - sum(plan_wmq.values())
+                "wmq": worlds.plan_wmq.get(name, 0)})
+        replayed.tests_wmq = worlds.wmq - sum(worlds.plan_wmq.values())
     replayed.differences = compare(log, replayed) if feedback else []
     return replayed
 

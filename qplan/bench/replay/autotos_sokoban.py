@@ -79,6 +79,7 @@ class SokobanWorlds:
         self.oracles: list[BudgetedOracle] = []
         self._count = 0
         self.translator_answers = 0  # goal labels the translator's analysis gave (one WMQ each)
+        self.plan_wmq: dict[str, int] = {}  # instance file name -> WMQ of its plan's check
 
     @property
     def wmq(self) -> int:
@@ -153,7 +154,9 @@ class SokobanWorlds:
         oracle = BudgetedOracle(load_problem(problem, self.domain, world="sas").world, budget=None)
         self.oracles.append(oracle)
         rollout = oracle.rollout(actions)
-        return rollout.failed_index is None and oracle.check_goal(rollout.final_state)
+        reached = rollout.failed_index is None and oracle.check_goal(rollout.final_state)
+        self.plan_wmq[problem.name] = self.plan_wmq.get(problem.name, 0) + oracle.wmq
+        return reached
 
 
 
